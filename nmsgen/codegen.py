@@ -1,0 +1,132 @@
+"""Stage 3: render a symbolic model into a standalone Python module (text) from ``templates/``.
+
+The module builds CasADi ``Function``s from SymPy's common-subexpression (CSE) output; see
+``templates/model_module.py.tmpl`` for what it defines. Output is deterministic: the same spec
+gives byte-identical text (no time stamps, absolute paths or hash-ordered containers).
+"""
+from __future__ import annotations
+
+import hashlib
+import string
+from pathlib import Path
+
+import sympy
+from sympy.printing.pycode import PythonCodePrinter
+
+from . import __version__
+from .symbolic_model import SymbolicModel
+
+TEMPLATE_DIRECTORY = Path(__file__).resolve().parent.parent / "templates"
+MODULE_TEMPLATE = "model_module.py.tmpl"
+
+
+class _CasadiPrinter(PythonCodePrinter):
+    """Prints SymPy expressions as Python on CasADi symbols; model symbols map to q[i], u[i], ..."""
+
+    _kf = {
+        "sin": "ca.sin", "cos": "ca.cos", "tan": "ca.tan", "exp": "ca.exp", "log": "ca.log",
+        "Abs": "ca.fabs", "atan2": "ca.atan2", "tanh": "ca.tanh",
+    }
+
+    def __init__(self, names: dict[sympy.Symbol, str]) -> None:
+        super().__init__({"fully_qualified_modules": True, "standard": "python3"})
+        self._names = names
+
+    def _print_Symbol(self, expr: sympy.Symbol) -> str:  # noqa: N802 (SymPy's naming)
+        return self._names.get(expr, expr.name)
+
+    def _print_Float(self, expr: sympy.Float) -> str:  # noqa: N802
+        return repr(float(expr))
+
+    def _print_Pi(self, expr) -> str:  # noqa: N802
+        return repr(float(sympy.pi))
+
+    def _print_Pow(self, expr: sympy.Pow, rational: bool = False) -> str:  # noqa: N802
+        if expr.exp == sympy.S.Half:
+            return f"ca.sqrt({self._print(expr.base)})"
+        if expr.exp == -sympy.S.Half:
+            return f"(1/ca.sqrt({self._print(expr.base)}))"
+        return super()._print_Pow(expr, rational=rational)
+
+
+def spec_digest(model: SymbolicModel) -> str:
+    """SHA-256 of the spec file's bytes (empty string's digest for specs parsed from text)."""
+    path = Path(model.spec.file)
+    data = path.read_bytes() if path.is_file() else b""
+    return hashlib.sha256(data).hexdigest()
+
+
+def generate_module(model: SymbolicModel) -> str:
+    """The generated module's source text for ``model``."""
+    names: dict[sympy.Symbol, str] = {}
+    for i, (q, u) in enumerate(zip(model.coordinates, model.speeds)):
+        names[q] = f"q[{i}]"
+        names[u] = f"u[{i}]"
+    for i, symbol in enumerate(model.inputs):
+        names[symbol] = f"r[{i}]"
+    for i, parameter in enumerate(model.parameters):
+        names[parameter.symbol] = f"p[{i}]"
+    n = len(model.coordinates)
+    outputs: list[sympy.Expr] = []
+    upper = [(i, j) for i in range(n) for j in range(i, n)]
+    outputs += [model.mass_matrix[i, j] for i, j in upper]
+    outputs += list(model.forcing)
+    for point in model.points.values():
+        outputs += list(point.position) + list(point.velocity) + list(point.jacobian)
+    outputs += [model.kinetic_energy, model.potential_energy]
+    replacements, reduced = sympy.cse(
+        outputs, symbols=sympy.numbered_symbols("x"), optimizations=None, order="canonical"
+    )
+    printer = _CasadiPrinter(names)
+    body = "\n".join(f"    {symbol} = {printer.doprint(value)}" for symbol, value in replacements) or "    pass"
+    printed = [printer.doprint(e) for e in reduced]
+    cursor = 0
+
+    def take(count: int) -> list[str]:
+        nonlocal cursor
+        chunk = printed[cursor:cursor + count]
+        cursor += count
+        return chunk
+
+    entries = dict(zip(upper, take(len(upper))))
+    mass_matrix = "[" + ", ".join(
+        "[" + ", ".join(entries[(min(i, j), max(i, j))] for j in range(n)) + "]" for i in range(n)
+    ) + "]"
+    forcing = "[" + ", ".join(take(n)) + "]"
+    point_outputs = []
+    for _ in model.points:
+        position, velocity, jacobian = take(2), take(2), take(2 * n)
+        rows = ["[" + ", ".join(jacobian[k * n:(k + 1) * n]) + "]" for k in range(2)]
+        point_outputs.append(f"([{', '.join(position)}], [{', '.join(velocity)}], [{', '.join(rows)}])")
+    kinetic, potential = take(2)
+    spec = model.spec
+    template = string.Template((TEMPLATE_DIRECTORY / MODULE_TEMPLATE).read_text(encoding="utf-8"))
+    return template.substitute(
+        name=spec.name,
+        name_repr=repr(spec.name),
+        version=__version__,
+        source_file=Path(spec.file).name,
+        spec_sha256=spec_digest(model),
+        coordinates=repr(model.joint_names),
+        inputs=repr(model.input_names),
+        parameters=repr(model.parameter_names),
+        parameter_defaults=repr(tuple(p.default for p in model.parameters)),
+        initial_state=repr(model.initial_state()),
+        joint_ranges=repr(tuple(j.range for j in spec.joints)),
+        points=repr(tuple(model.points)),
+        body=body,
+        mass_matrix=mass_matrix,
+        forcing=forcing,
+        point_outputs="[" + ", ".join(point_outputs) + "]",
+        kinetic_energy=kinetic,
+        potential_energy=potential,
+    )
+
+
+def write_module(model: SymbolicModel, directory: str | Path) -> Path:
+    """Write ``<directory>/<model name>.py`` and return its path."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / f"{model.name}.py"
+    path.write_text(generate_module(model), encoding="utf-8")
+    return path

@@ -1,0 +1,43 @@
+"""The physics conventions of nmsgen, in one place. Everything else refers here.
+
+Frames and signs (planar models)
+--------------------------------
+* Models move in the vertical x–y plane: x forward, y up, z out of the plane.
+* Gravity has magnitude ``gravity`` (m/s², default 9.81) and points along −y.
+* Positive rotation is counter-clockwise about +z.
+* Every segment has a body frame: its origin is the segment's proximal joint (for the fixed
+  base: its ``origin``), its x axis runs along the segment towards the distal end. Positions
+  given in a segment's frame are ``[x, y]`` in metres in that frame; a single number means
+  ``[x, 0]``, the string ``"distal"`` means ``[length, 0]``.
+* Joint angles are relative: the child's body frame rotated from the parent's. A joint's
+  generalized coordinate ``q`` is that angle (rad) and ``u = dq/dt`` (rad/s).
+* Joint torques are the generalized forces conjugate to the joint angles: +τ acts on the
+  child, −τ on the parent (N·m).
+* External point forces are given in world components (N).
+
+Default geometry and inertia
+----------------------------
+A segment of length L, width w and mass m has its centre of mass at L/2 on its axis unless
+``com`` is given, and a moment of inertia about its centre of mass I_zz = m (L² + w²) / 12
+(a uniform rectangular plate) unless ``inertia`` is given.
+
+Units
+-----
+SI throughout: m, kg, s, N, N·m, rad. Spec files may give an angle in degrees only through a
+key whose name ends in ``_deg``; the API always takes and returns radians.
+
+Sources: the conventions follow Brown & Loeb (2000), "A Reductionist Approach to Creating and
+Using Neuromusculoskeletal Models", in Winters & Crago (eds.), *Biomechanics and Neural Control
+of Posture and Movement*, Springer, ch. 10.
+"""
+from __future__ import annotations
+
+#: Default gravitational acceleration (m/s²), along −y.
+STANDARD_GRAVITY = 9.81
+
+#: The state vector is ``x = [q; u]``: joint angles then joint angular velocities.
+STATE_LAYOUT = ("q", "u")
+
+#: Suffixes of generated input names: a joint's torque and a force's world components.
+TORQUE_SUFFIX = "torque"
+FORCE_COMPONENTS = ("x", "y")

@@ -1,0 +1,27 @@
+"""Errors nmsgen raises for bad input: each names the file, the field and the problem."""
+from __future__ import annotations
+
+
+class NmsgenError(Exception):
+    """Base class of every error nmsgen raises on purpose."""
+
+
+class SpecError(NmsgenError):
+    """A spec file is unreadable or invalid.
+
+    ``str(error)`` reads ``"<file>: <field>: <problem>"`` so a user can go straight to the line.
+    """
+
+    def __init__(self, file: str, field: str, problem: str) -> None:
+        self.file = file
+        self.field = field
+        self.problem = problem
+        super().__init__(f"{file}: {field}: {problem}" if field else f"{file}: {problem}")
+
+
+class ModelError(NmsgenError):
+    """A request to a model names something it does not have, or has the wrong shape."""
+
+
+class ToolchainError(NmsgenError):
+    """An external tool (the C compiler) is missing or failed."""

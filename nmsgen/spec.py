@@ -1,0 +1,440 @@
+"""Stage 1: read a TOML spec file and validate it into an immutable :class:`Spec`.
+
+The spec is data: values are read with :mod:`tomllib` and checked here; nothing from the file
+is ever evaluated. Every error names the file, the field and the problem
+(:class:`~nmsgen.errors.SpecError`). Conventions (frames, signs, units): :mod:`nmsgen.conventions`.
+"""
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+from .conventions import STANDARD_GRAVITY
+from .errors import SpecError
+
+_IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+@dataclass(frozen=True)
+class Position:
+    """A point fixed in a segment's body frame (m).
+
+    ``kind`` is ``"distal"`` (the segment's far end, ``[length, 0]``, following the length
+    parameter), ``"axial"`` (``[x, 0]``) or ``"xy"`` (``[x, y]``).
+    """
+
+    kind: Literal["distal", "axial", "xy"]
+    x: float = 0.0
+    y: float = 0.0
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A rigid segment. ``com`` and ``inertia`` are ``None`` when the defaults apply."""
+
+    name: str
+    length: float
+    mass: float | None
+    width: float | None
+    com: Position | None
+    inertia: float | None
+    fixed: bool
+    origin: tuple[float, float]
+    angle: float
+    source: str
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A revolute joint; angles in rad, ``range`` is ``(minimum, maximum)`` or ``None``."""
+
+    name: str
+    parent: str
+    child: str
+    location: Position
+    initial_angle: float
+    range: tuple[float, float] | None
+    source: str
+
+
+@dataclass(frozen=True)
+class PointMass:
+    """A particle fixed to a segment (kg, position in the segment's frame)."""
+
+    name: str
+    segment: str
+    mass: float
+    position: Position
+    source: str
+
+
+@dataclass(frozen=True)
+class NamedPoint:
+    """A point whose position, velocity and Jacobian are model outputs."""
+
+    name: str
+    segment: str
+    position: Position
+    source: str
+
+
+@dataclass(frozen=True)
+class PointForce:
+    """An external force applied at a named point, an input in world components (N)."""
+
+    name: str
+    point: str
+    source: str
+
+
+@dataclass(frozen=True)
+class Spec:
+    """A validated model description. Joints are in topological order (parents first)."""
+
+    file: str
+    name: str
+    description: str
+    gravity: float
+    segments: tuple[Segment, ...]
+    joints: tuple[Joint, ...]
+    point_masses: tuple[PointMass, ...]
+    points: tuple[NamedPoint, ...]
+    forces: tuple[PointForce, ...]
+
+    @property
+    def base(self) -> Segment:
+        return next(s for s in self.segments if s.fixed)
+
+    def segment(self, name: str) -> Segment:
+        return next(s for s in self.segments if s.name == name)
+
+    def point(self, name: str) -> NamedPoint:
+        return next(p for p in self.points if p.name == name)
+
+    def joint_of(self, segment: str) -> Joint | None:
+        """The joint whose child is ``segment`` (``None`` for the base)."""
+        return next((j for j in self.joints if j.child == segment), None)
+
+
+# --------------------------------------------------------------------------- reading
+
+
+def load_spec(path: str | Path) -> Spec:
+    """Read and validate the spec file at ``path``."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as error:
+        raise SpecError(str(path), "", f"cannot read the file ({error.strerror})") from None
+    return parse_spec(text, str(path))
+
+
+def parse_spec(text: str, file: str = "<string>") -> Spec:
+    """Validate spec ``text``; ``file`` is the name used in error messages."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise SpecError(file, "", f"not valid TOML: {error}") from None
+    return _Validator(file).spec(data)
+
+
+class _Validator:
+    """Checks one parsed TOML document; every check raises a :class:`SpecError`."""
+
+    def __init__(self, file: str) -> None:
+        self.file = file
+
+    def fail(self, field: str, problem: str) -> SpecError:
+        return SpecError(self.file, field, problem)
+
+    # -- generic checks ------------------------------------------------------------
+
+    def table(self, value: Any, field: str, required: set[str], optional: set[str]) -> dict:
+        if not isinstance(value, dict):
+            raise self.fail(field, f"must be a table, got {_type_name(value)}")
+        allowed = required | optional
+        for key in value:
+            if key not in allowed:
+                hint = _closest(key, allowed)
+                raise self.fail(
+                    _join(field, key),
+                    "unknown key" + (f" (did you mean '{hint}'?)" if hint else "")
+                    + f"; allowed: {', '.join(sorted(allowed))}",
+                )
+        for key in sorted(required):
+            if key not in value:
+                raise self.fail(_join(field, key), "missing required field")
+        return value
+
+    def number(self, value: Any, field: str) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.fail(field, f"must be a number, got {_type_name(value)}")
+        if not math.isfinite(value):
+            raise self.fail(field, f"must be finite, got {value}")
+        return float(value)
+
+    def positive(self, value: Any, field: str, what: str) -> float:
+        number = self.number(value, field)
+        if number <= 0.0:
+            raise self.fail(field, f"{what} must be positive, got {number:g}")
+        return number
+
+    def string(self, value: Any, field: str) -> str:
+        if not isinstance(value, str):
+            raise self.fail(field, f"must be a string, got {_type_name(value)}")
+        return value
+
+    def identifier(self, value: Any, field: str) -> str:
+        name = self.string(value, field)
+        if not _IDENTIFIER.match(name):
+            raise self.fail(
+                field, f"'{name}' is not a valid name (letters, digits and _, not starting with a digit)"
+            )
+        return name
+
+    def pair(self, value: Any, field: str) -> tuple[float, float]:
+        if not isinstance(value, list) or len(value) != 2:
+            raise self.fail(field, f"must be a list of two numbers, got {value!r}")
+        return self.number(value[0], f"{field}[0]"), self.number(value[1], f"{field}[1]")
+
+    def position(self, value: Any, field: str) -> Position:
+        if value == "distal":
+            return Position("distal")
+        if isinstance(value, str):
+            raise self.fail(field, f"the only named position is \"distal\", got '{value}'")
+        if isinstance(value, list):
+            x, y = self.pair(value, field)
+            return Position("xy", x, y)
+        return Position("axial", self.number(value, field))
+
+    def angle(self, entry: dict, field: str, key: str, default: float | None) -> float | None:
+        """An angle given as ``key`` (rad) or ``key_deg`` (degrees), not both."""
+        if key in entry and f"{key}_deg" in entry:
+            raise self.fail(_join(field, key), f"give either '{key}' (rad) or '{key}_deg', not both")
+        if key in entry:
+            return self.number(entry[key], _join(field, key))
+        if f"{key}_deg" in entry:
+            return math.radians(self.number(entry[f"{key}_deg"], _join(field, f"{key}_deg")))
+        return default
+
+    def angle_range(self, entry: dict, field: str) -> tuple[float, float] | None:
+        if "range" in entry and "range_deg" in entry:
+            raise self.fail(_join(field, "range"), "give either 'range' (rad) or 'range_deg', not both")
+        for key, scale in (("range", 1.0), ("range_deg", math.pi / 180.0)):
+            if key in entry:
+                lo, hi = self.pair(entry[key], _join(field, key))
+                if lo >= hi:
+                    raise self.fail(
+                        _join(field, key), f"minimum ({lo:g}) must be less than maximum ({hi:g})"
+                    )
+                return lo * scale, hi * scale
+        return None
+
+    def entries(self, data: dict, key: str) -> list[tuple[str, dict]]:
+        value = data.get(key, [])
+        if not isinstance(value, list):
+            raise self.fail(key, f"must be an array of tables ([[{key}]]), got {_type_name(value)}")
+        return [(f"{key}[{i}]", item) for i, item in enumerate(value)]
+
+    # -- the document --------------------------------------------------------------
+
+    def spec(self, data: dict) -> Spec:
+        self.table(data, "", {"model", "segments", "joints"}, {"point_masses", "points", "forces"})
+        model = self.table(data["model"], "model", {"name"}, {"description", "gravity", "source"})
+        name = self.identifier(model["name"], "model.name")
+        description = self.string(model.get("description", ""), "model.description")
+        gravity = self.number(model.get("gravity", STANDARD_GRAVITY), "model.gravity")
+        if gravity < 0:
+            raise self.fail("model.gravity", f"is a magnitude along -y and must be >= 0, got {gravity:g}")
+
+        names: dict[str, str] = {}
+
+        def claim(name_: str, field: str) -> None:
+            if name_ in names:
+                raise self.fail(field, f"name '{name_}' is already used by {names[name_]}")
+            names[name_] = field
+
+        segments = tuple(self.segment(item, field, claim) for field, item in self.entries(data, "segments"))
+        if not segments:
+            raise self.fail("segments", "a model needs at least one segment")
+        fixed = [s for s in segments if s.fixed]
+        if len(fixed) != 1:
+            raise self.fail(
+                "segments", f"exactly one segment must have fixed = true (the base), found {len(fixed)}"
+            )
+        segment_names = {s.name for s in segments}
+        joints = tuple(
+            self.joint(item, field, claim, segment_names) for field, item in self.entries(data, "joints")
+        )
+        joints = self.tree_order(joints, segments)
+        point_masses = tuple(
+            self.point_mass(item, field, claim, segment_names)
+            for field, item in self.entries(data, "point_masses")
+        )
+        points = tuple(
+            self.named_point(item, field, claim, segment_names) for field, item in self.entries(data, "points")
+        )
+        point_names = {p.name for p in points}
+        forces = tuple(
+            self.point_force(item, field, claim, point_names) for field, item in self.entries(data, "forces")
+        )
+        return Spec(self.file, name, description, gravity, segments, joints, point_masses, points, forces)
+
+    def segment(self, item: Any, field: str, claim) -> Segment:
+        entry = self.table(
+            item, field, {"name", "length"},
+            {"mass", "width", "com", "inertia", "fixed", "origin", "angle", "angle_deg", "source"},
+        )
+        name = self.identifier(entry["name"], _join(field, "name"))
+        claim(name, field)
+        field = f"{field} ({name})"
+        fixed = entry.get("fixed", False)
+        if not isinstance(fixed, bool):
+            raise self.fail(_join(field, "fixed"), f"must be true or false, got {_type_name(fixed)}")
+        length = self.positive(entry["length"], _join(field, "length"), "length")
+        if not fixed:
+            for key in ("origin", "angle", "angle_deg"):
+                if key in entry:
+                    raise self.fail(
+                        _join(field, key), "only the fixed base has a placement; a moving segment is placed by its joint"
+                    )
+            if "mass" not in entry:
+                raise self.fail(_join(field, "mass"), "missing required field (a moving segment needs a mass)")
+            if "width" not in entry and "inertia" not in entry:
+                raise self.fail(field, "give 'width' (for I = m (L² + w²)/12) or an explicit 'inertia'")
+        mass = self.positive(entry["mass"], _join(field, "mass"), "mass") if "mass" in entry else None
+        width = None
+        if "width" in entry:
+            width = self.number(entry["width"], _join(field, "width"))
+            if width < 0:
+                raise self.fail(_join(field, "width"), f"width must be >= 0, got {width:g}")
+        inertia = (
+            self.positive(entry["inertia"], _join(field, "inertia"), "moment of inertia")
+            if "inertia" in entry else None
+        )
+        com = self.position(entry["com"], _join(field, "com")) if "com" in entry else None
+        origin = self.pair(entry["origin"], _join(field, "origin")) if "origin" in entry else (0.0, 0.0)
+        angle = self.angle(entry, field, "angle", 0.0)
+        source = self.string(entry.get("source", ""), _join(field, "source"))
+        return Segment(name, length, mass, width, com, inertia, fixed, origin, angle, source)
+
+    def joint(self, item: Any, field: str, claim, segment_names: set[str]) -> Joint:
+        entry = self.table(
+            item, field, {"name", "parent", "child"},
+            {"type", "location", "initial_angle", "initial_angle_deg", "range", "range_deg", "source"},
+        )
+        name = self.identifier(entry["name"], _join(field, "name"))
+        claim(name, field)
+        field = f"{field} ({name})"
+        kind = self.string(entry.get("type", "revolute"), _join(field, "type"))
+        if kind != "revolute":
+            raise self.fail(_join(field, "type"), f"planar models support only 'revolute' joints, got '{kind}'")
+        parent = self.identifier(entry["parent"], _join(field, "parent"))
+        child = self.identifier(entry["child"], _join(field, "child"))
+        for key, value in (("parent", parent), ("child", child)):
+            if value not in segment_names:
+                raise self.fail(_join(field, key), f"no segment named '{value}'")
+        if parent == child:
+            raise self.fail(_join(field, "child"), "a joint cannot connect a segment to itself")
+        location = (
+            self.position(entry["location"], _join(field, "location")) if "location" in entry else Position("distal")
+        )
+        angle_range = self.angle_range(entry, field)
+        initial = self.angle(entry, field, "initial_angle", 0.0)
+        if angle_range is not None and not angle_range[0] <= initial <= angle_range[1]:
+            raise self.fail(
+                _join(field, "initial_angle"),
+                f"initial angle {math.degrees(initial):g}° lies outside the range of motion "
+                f"[{math.degrees(angle_range[0]):g}°, {math.degrees(angle_range[1]):g}°]",
+            )
+        source = self.string(entry.get("source", ""), _join(field, "source"))
+        return Joint(name, parent, child, location, initial, angle_range, source)
+
+    def tree_order(self, joints: tuple[Joint, ...], segments: tuple[Segment, ...]) -> tuple[Joint, ...]:
+        """Check that the joints form a tree rooted at the base; return them parents first."""
+        base = next(s.name for s in segments if s.fixed)
+        by_child: dict[str, Joint] = {}
+        for index, joint in enumerate(joints):
+            field = f"joints[{index}] ({joint.name}).child"
+            if joint.child == base:
+                raise self.fail(field, f"'{base}' is the fixed base and cannot be a joint's child")
+            if joint.child in by_child:
+                raise self.fail(
+                    field, f"segment '{joint.child}' already has a parent joint '{by_child[joint.child].name}'"
+                )
+            by_child[joint.child] = joint
+        ordered: list[Joint] = []
+        placed = {base}
+        remaining = list(joints)
+        while remaining:
+            ready = [j for j in remaining if j.parent in placed]
+            if not ready:
+                joint = remaining[0]
+                raise self.fail(
+                    f"joints[{joints.index(joint)}] ({joint.name})",
+                    f"the joints do not form a tree rooted at the base '{base}': "
+                    f"'{joint.parent}' is never connected to the base (a loop or a detached chain)",
+                )
+            for joint in ready:
+                ordered.append(joint)
+                placed.add(joint.child)
+                remaining.remove(joint)
+        for index, segment in enumerate(segments):
+            if segment.name not in placed:
+                raise self.fail(
+                    f"segments[{index}] ({segment.name})", "is not connected to the base by any joint"
+                )
+        return tuple(ordered)
+
+    def point_mass(self, item: Any, field: str, claim, segment_names: set[str]) -> PointMass:
+        entry = self.table(item, field, {"name", "segment", "mass", "position"}, {"source"})
+        name = self.identifier(entry["name"], _join(field, "name"))
+        claim(name, field)
+        field = f"{field} ({name})"
+        segment = self.identifier(entry["segment"], _join(field, "segment"))
+        if segment not in segment_names:
+            raise self.fail(_join(field, "segment"), f"no segment named '{segment}'")
+        mass = self.positive(entry["mass"], _join(field, "mass"), "mass")
+        position = self.position(entry["position"], _join(field, "position"))
+        return PointMass(name, segment, mass, position, self.string(entry.get("source", ""), _join(field, "source")))
+
+    def named_point(self, item: Any, field: str, claim, segment_names: set[str]) -> NamedPoint:
+        entry = self.table(item, field, {"name", "segment", "position"}, {"source"})
+        name = self.identifier(entry["name"], _join(field, "name"))
+        claim(name, field)
+        field = f"{field} ({name})"
+        segment = self.identifier(entry["segment"], _join(field, "segment"))
+        if segment not in segment_names:
+            raise self.fail(_join(field, "segment"), f"no segment named '{segment}'")
+        position = self.position(entry["position"], _join(field, "position"))
+        return NamedPoint(name, segment, position, self.string(entry.get("source", ""), _join(field, "source")))
+
+    def point_force(self, item: Any, field: str, claim, point_names: set[str]) -> PointForce:
+        entry = self.table(item, field, {"name", "point"}, {"source"})
+        name = self.identifier(entry["name"], _join(field, "name"))
+        claim(name, field)
+        field = f"{field} ({name})"
+        point = self.identifier(entry["point"], _join(field, "point"))
+        if point not in point_names:
+            raise self.fail(_join(field, "point"), f"no named point '{point}' (declare it under [[points]])")
+        return PointForce(name, point, self.string(entry.get("source", ""), _join(field, "source")))
+
+
+def _join(field: str, key: str) -> str:
+    return f"{field}.{key}" if field else key
+
+
+def _type_name(value: Any) -> str:
+    return {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
+            list: "an array", dict: "a table"}.get(type(value), type(value).__name__)
+
+
+def _closest(key: str, allowed: set[str]) -> str | None:
+    import difflib
+
+    matches = difflib.get_close_matches(key, sorted(allowed), n=1, cutoff=0.6)
+    return matches[0] if matches else None

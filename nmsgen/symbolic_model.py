@@ -1,0 +1,253 @@
+"""Stage 2: the symbolic model of a validated spec — equations of motion as SymPy expressions.
+
+``SymbolicModel`` holds ``M(q, p)`` and ``f(q, u, r, p)`` separately (``M u̇ = f``), the named
+points' position, velocity and Jacobian, and the energies. Every expression renders as LaTeX in
+a notebook. Coordinates q are the joint angles (rad), speeds u their rates (rad/s), inputs r
+the joint torques (N m) then the point forces' world components (N), parameters p as in
+:mod:`nmsgen.parameters`. Conventions: :mod:`nmsgen.conventions`.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Mapping
+
+import sympy
+
+from . import kane
+from .conventions import FORCE_COMPONENTS, TORQUE_SUFFIX
+from .kinematics import Arm, Tree, WorldPoint, jacobian, position, velocity
+from .parameters import Parameter, ParameterTable
+from .spec import Position, Spec, load_spec
+
+if TYPE_CHECKING:
+    from .compiled import CompiledModel
+
+
+@dataclass(frozen=True)
+class PointKinematics:
+    """A named point's world position (m), velocity (m/s) and Jacobian ∂position/∂q (m/rad)."""
+
+    name: str
+    position: sympy.ImmutableMatrix
+    velocity: sympy.ImmutableMatrix
+    jacobian: sympy.ImmutableMatrix
+
+
+@dataclass(frozen=True)
+class SymbolicModel:
+    """The derived equations of one model. Immutable; build it with :func:`derive`."""
+
+    spec: Spec
+    coordinates: tuple[sympy.Symbol, ...]
+    speeds: tuple[sympy.Symbol, ...]
+    inputs: tuple[sympy.Symbol, ...]
+    parameters: tuple[Parameter, ...]
+    mass_matrix: sympy.ImmutableMatrix
+    forcing: sympy.ImmutableMatrix
+    points: Mapping[str, PointKinematics]
+    kinetic_energy: sympy.Expr
+    potential_energy: sympy.Expr
+    latex_names: Mapping[sympy.Symbol, str] = field(repr=False)
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(j.name for j in self.spec.joints)
+
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        return tuple(s.name for s in self.inputs)
+
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        return tuple(p.name for p in self.parameters)
+
+    def parameter_defaults(self) -> dict[sympy.Symbol, float]:
+        return {p.symbol: p.default for p in self.parameters}
+
+    def initial_state(self) -> tuple[float, ...]:
+        """The spec's initial joint angles (rad) followed by zero speeds."""
+        return tuple(j.initial_angle for j in self.spec.joints) + (0.0,) * len(self.speeds)
+
+    def latex(self, expression: sympy.Basic) -> str:
+        """LaTeX of any expression of this model, with the model's symbol names."""
+        return sympy.latex(expression, symbol_names=dict(self.latex_names))
+
+    def equations_latex(self) -> str:
+        """``M(q) \\dot u = f(q, u)`` written out."""
+        accelerations = sympy.Matrix([sympy.Symbol(f"d{s.name}") for s in self.speeds])
+        names = dict(self.latex_names)
+        names.update({a: rf"\dot{{{names[s]}}}" for a, s in zip(accelerations, self.speeds)})
+        lhs = sympy.latex(self.mass_matrix, symbol_names=names)
+        acc = sympy.latex(accelerations, symbol_names=names)
+        rhs = sympy.latex(self.forcing, symbol_names=names)
+        return rf"{lhs} {acc} = {rhs}"
+
+    def _repr_latex_(self) -> str:
+        return f"$${self.equations_latex()}$$"
+
+    def compile(self, fold_parameters: bool = False) -> "CompiledModel":
+        """Generate this model's module and build its CasADi functions (stage 3 and 4)."""
+        from .codegen import generate_module
+        from .compiled import CompiledModel
+
+        return CompiledModel.from_source(generate_module(self), fold_parameters=fold_parameters)
+
+
+def load(path: str | Path) -> SymbolicModel:
+    """Read, validate and derive the model in spec file ``path``."""
+    return derive(load_spec(path))
+
+
+def derive(spec: Spec) -> SymbolicModel:
+    """Derive the equations of motion of ``spec`` by Kane's method (:mod:`nmsgen.kane`)."""
+    return _Derivation(spec).model()
+
+
+class _Derivation:
+    def __init__(self, spec: Spec) -> None:
+        self.spec = spec
+        self.table = ParameterTable()
+        self.latex: dict[sympy.Symbol, str] = {}
+        joints = spec.joints
+        self.q = tuple(sympy.Symbol(f"q_{j.name}", real=True) for j in joints)
+        self.u = tuple(sympy.Symbol(f"u_{j.name}", real=True) for j in joints)
+        for j, q, u in zip(joints, self.q, self.u):
+            sub = j.name.replace("_", r"\_")
+            self.latex[q] = rf"q_{{\mathrm{{{sub}}}}}"
+            self.latex[u] = rf"u_{{\mathrm{{{sub}}}}}"
+        base = spec.base
+        angle: dict[str, sympy.Expr] = {base.name: _exact_angle(base.angle)}
+        ancestors: dict[str, tuple[int, ...]] = {base.name: ()}
+        self.joint_arms: dict[str, tuple[Arm, ...]] = {base.name: ()}
+        for index, joint in enumerate(joints):
+            angle[joint.child] = angle[joint.parent] + self.q[index]
+            ancestors[joint.child] = ancestors[joint.parent] + (index,)
+            location = self.position(joint.location, joint.parent, joint.name, "location")
+            self.joint_arms[joint.child] = self.joint_arms[joint.parent] + (location,)
+        self.tree = Tree(angle, ancestors, self.u)
+
+    # -- parameters ----------------------------------------------------------------
+
+    def parameter(self, owner: str, quantity: str, letter: str, default: float) -> sympy.Symbol:
+        symbol = self.table.symbol(f"{owner}.{quantity}", letter, owner, default)
+        self.latex[symbol] = next(p.latex for p in self.table.parameters() if p.symbol == symbol)
+        return symbol
+
+    def length(self, segment: str) -> sympy.Symbol:
+        return self.parameter(segment, "length", "l", self.spec.segment(segment).length)
+
+    def position(self, place: Position, segment: str, owner: str, quantity: str) -> Arm:
+        """An arm from ``segment``'s frame origin to ``place``; its numbers become parameters."""
+        if place.kind == "distal":
+            return Arm(segment, self.length(segment), sympy.S.Zero)
+        if place.kind == "axial":
+            return Arm(segment, self.parameter(owner, quantity, "d", place.x), sympy.S.Zero)
+        return Arm(
+            segment,
+            self.parameter(owner, f"{quantity}_x", "x", place.x),
+            self.parameter(owner, f"{quantity}_y", "y", place.y),
+        )
+
+    def world_point(self, segment: str, arm: Arm) -> WorldPoint:
+        base = self.spec.base
+        origin = (sympy.Float(base.origin[0]) if base.origin[0] else sympy.S.Zero,
+                  sympy.Float(base.origin[1]) if base.origin[1] else sympy.S.Zero)
+        return WorldPoint(segment, origin, self.joint_arms[segment] + (arm,))
+
+    # -- bodies and loads ----------------------------------------------------------
+
+    def bodies(self) -> tuple[kane.Body, ...]:
+        result: list[kane.Body] = []
+        for joint in self.spec.joints:
+            segment = self.spec.segment(joint.child)
+            name = segment.name
+            mass = self.parameter(name, "mass", "m", segment.mass)
+            length = self.length(name)
+            if segment.com is None:
+                com = Arm(name, length / 2, sympy.S.Zero)
+            else:
+                com = self.position(segment.com, name, name, "com")
+            if segment.inertia is not None:
+                inertia = self.parameter(name, "inertia", "I", segment.inertia)
+            else:
+                width = self.parameter(name, "width", "w", segment.width)
+                inertia = mass * (length**2 + width**2) / 12
+            result.append(kane.Body(name, name, mass, inertia, self.world_point(name, com)))
+        for particle in self.spec.point_masses:
+            if self.spec.segment(particle.segment).fixed:
+                continue  # a mass on the fixed base does not move: no dynamics
+            mass = self.parameter(particle.name, "mass", "m", particle.mass)
+            arm = self.position(particle.position, particle.segment, particle.name, "position")
+            result.append(kane.Body(particle.name, particle.segment, mass, sympy.S.Zero,
+                                    self.world_point(particle.segment, arm)))
+        return tuple(result)
+
+    def model(self) -> SymbolicModel:
+        spec = self.spec
+        bodies = self.bodies()
+        gravity = self.table.symbol("gravity", "g", "", spec.gravity)
+        self.latex[gravity] = "g"
+        torques = tuple(sympy.Symbol(f"{j.name}.{TORQUE_SUFFIX}", real=True) for j in spec.joints)
+        for j, tau in zip(spec.joints, torques):
+            self.latex[tau] = rf"\tau_{{\mathrm{{{j.name.replace('_', chr(92) + '_')}}}}}"
+        point_frames = {
+            p.name: self.world_point(p.segment, self.position(p.position, p.segment, p.name, "position"))
+            for p in spec.points
+        }
+        loads: list[kane.PointLoad] = []
+        force_inputs: list[sympy.Symbol] = []
+        for force in spec.forces:
+            fx, fy = (sympy.Symbol(f"{force.name}.{c}", real=True) for c in FORCE_COMPONENTS)
+            sub = force.name.replace("_", r"\_")
+            self.latex[fx] = rf"F_{{\mathrm{{{sub}}},x}}"
+            self.latex[fy] = rf"F_{{\mathrm{{{sub}}},y}}"
+            force_inputs += [fx, fy]
+            loads.append(kane.PointLoad(point_frames[force.point], fx, fy))
+        tree = self.tree
+        mass_matrix = kane.mass_matrix(tree, bodies)
+        forcing = kane.forcing(tree, bodies, gravity, tuple(loads), torques)
+        points = {
+            name: PointKinematics(
+                name,
+                sympy.ImmutableMatrix(position(tree, frame)),
+                sympy.ImmutableMatrix(velocity(tree, frame)),
+                sympy.ImmutableMatrix(jacobian(tree, frame)),
+            )
+            for name, frame in point_frames.items()
+        }
+        kinetic = sympy.S.Zero
+        potential = sympy.S.Zero
+        for body in bodies:
+            v = velocity(tree, body.com)
+            kinetic += body.mass * (v[0] ** 2 + v[1] ** 2) / 2
+            kinetic += body.inertia * tree.angular_velocity(body.segment) ** 2 / 2
+            potential += body.mass * gravity * position(tree, body.com)[1]
+        return SymbolicModel(
+            spec=spec,
+            coordinates=self.q,
+            speeds=self.u,
+            inputs=torques + tuple(force_inputs),
+            parameters=self.table.parameters(),
+            mass_matrix=mass_matrix,
+            forcing=forcing,
+            points=MappingProxyType(points),
+            kinetic_energy=kinetic,
+            potential_energy=potential,
+            latex_names=MappingProxyType(dict(self.latex)),
+        )
+
+
+def _exact_angle(angle: float) -> sympy.Expr:
+    """``angle`` (rad) as an exact multiple of π when it is one (to 1e-12), else a Float."""
+    ratio = Fraction(angle / math.pi).limit_denominator(360)
+    if abs(float(ratio) * math.pi - angle) < 1e-12:
+        return sympy.Rational(ratio.numerator, ratio.denominator) * sympy.pi
+    return sympy.Float(angle)
