@@ -155,7 +155,7 @@ class CompiledModel:
 
     def energy(self, x, parameters=None) -> tuple[float, float]:
         kinetic, potential = self._call("energy", x, parameters=parameters)
-        return float(kinetic), float(potential)
+        return float(kinetic.item()), float(potential.item())
 
     def point(self, name: str, x, parameters=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position (m), velocity (m/s) and Jacobian (m/rad) of named point ``name``."""

@@ -153,6 +153,11 @@ class _Validator:
 
     # -- generic checks ------------------------------------------------------------
 
+    def labelled(self, item: Any, field: str) -> str:
+        """``field`` with the entry's name, when it has a valid one: ``joints[1] (knee)``."""
+        name = item.get("name") if isinstance(item, dict) else None
+        return f"{field} ({name})" if isinstance(name, str) and _IDENTIFIER.match(name) else field
+
     def table(self, value: Any, field: str, required: set[str], optional: set[str]) -> dict:
         if not isinstance(value, dict):
             raise self.fail(field, f"must be a table, got {_type_name(value)}")
@@ -255,7 +260,7 @@ class _Validator:
 
         def claim(name_: str, field: str) -> None:
             if name_ in names:
-                raise self.fail(field, f"name '{name_}' is already used by {names[name_]}")
+                raise self.fail(field, f"name '{name_}' is already used by {names[name_].removesuffix('.name')}")
             names[name_] = field
 
         segments = tuple(self.segment(item, field, claim) for field, item in self.entries(data, "segments"))
@@ -285,13 +290,13 @@ class _Validator:
         return Spec(self.file, name, description, gravity, segments, joints, point_masses, points, forces)
 
     def segment(self, item: Any, field: str, claim) -> Segment:
+        field = self.labelled(item, field)
         entry = self.table(
             item, field, {"name", "length"},
             {"mass", "width", "com", "inertia", "fixed", "origin", "angle", "angle_deg", "source"},
         )
         name = self.identifier(entry["name"], _join(field, "name"))
-        claim(name, field)
-        field = f"{field} ({name})"
+        claim(name, _join(field, "name"))
         fixed = entry.get("fixed", False)
         if not isinstance(fixed, bool):
             raise self.fail(_join(field, "fixed"), f"must be true or false, got {_type_name(fixed)}")
@@ -323,13 +328,13 @@ class _Validator:
         return Segment(name, length, mass, width, com, inertia, fixed, origin, angle, source)
 
     def joint(self, item: Any, field: str, claim, segment_names: set[str]) -> Joint:
+        field = self.labelled(item, field)
         entry = self.table(
             item, field, {"name", "parent", "child"},
             {"type", "location", "initial_angle", "initial_angle_deg", "range", "range_deg", "source"},
         )
         name = self.identifier(entry["name"], _join(field, "name"))
-        claim(name, field)
-        field = f"{field} ({name})"
+        claim(name, _join(field, "name"))
         kind = self.string(entry.get("type", "revolute"), _join(field, "type"))
         if kind != "revolute":
             raise self.fail(_join(field, "type"), f"planar models support only 'revolute' joints, got '{kind}'")
@@ -391,10 +396,10 @@ class _Validator:
         return tuple(ordered)
 
     def point_mass(self, item: Any, field: str, claim, segment_names: set[str]) -> PointMass:
+        field = self.labelled(item, field)
         entry = self.table(item, field, {"name", "segment", "mass", "position"}, {"source"})
         name = self.identifier(entry["name"], _join(field, "name"))
-        claim(name, field)
-        field = f"{field} ({name})"
+        claim(name, _join(field, "name"))
         segment = self.identifier(entry["segment"], _join(field, "segment"))
         if segment not in segment_names:
             raise self.fail(_join(field, "segment"), f"no segment named '{segment}'")
@@ -403,10 +408,10 @@ class _Validator:
         return PointMass(name, segment, mass, position, self.string(entry.get("source", ""), _join(field, "source")))
 
     def named_point(self, item: Any, field: str, claim, segment_names: set[str]) -> NamedPoint:
+        field = self.labelled(item, field)
         entry = self.table(item, field, {"name", "segment", "position"}, {"source"})
         name = self.identifier(entry["name"], _join(field, "name"))
-        claim(name, field)
-        field = f"{field} ({name})"
+        claim(name, _join(field, "name"))
         segment = self.identifier(entry["segment"], _join(field, "segment"))
         if segment not in segment_names:
             raise self.fail(_join(field, "segment"), f"no segment named '{segment}'")
@@ -414,10 +419,10 @@ class _Validator:
         return NamedPoint(name, segment, position, self.string(entry.get("source", ""), _join(field, "source")))
 
     def point_force(self, item: Any, field: str, claim, point_names: set[str]) -> PointForce:
+        field = self.labelled(item, field)
         entry = self.table(item, field, {"name", "point"}, {"source"})
         name = self.identifier(entry["name"], _join(field, "name"))
-        claim(name, field)
-        field = f"{field} ({name})"
+        claim(name, _join(field, "name"))
         point = self.identifier(entry["point"], _join(field, "point"))
         if point not in point_names:
             raise self.fail(_join(field, "point"), f"no named point '{point}' (declare it under [[points]])")

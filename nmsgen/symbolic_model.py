@@ -39,7 +39,11 @@ class PointKinematics:
 
 @dataclass(frozen=True)
 class SymbolicModel:
-    """The derived equations of one model. Immutable; build it with :func:`derive`."""
+    """The derived equations of one model. Immutable; build it with :func:`derive`.
+
+    ``bodies`` are the moving rigid bodies and particles (mass, central inertia, centre of mass)
+    the equations were assembled from.
+    """
 
     spec: Spec
     coordinates: tuple[sympy.Symbol, ...]
@@ -49,6 +53,7 @@ class SymbolicModel:
     mass_matrix: sympy.ImmutableMatrix
     forcing: sympy.ImmutableMatrix
     points: Mapping[str, PointKinematics]
+    bodies: tuple[kane.Body, ...]
     kinetic_energy: sympy.Expr
     potential_energy: sympy.Expr
     latex_names: Mapping[sympy.Symbol, str] = field(repr=False)
@@ -239,6 +244,7 @@ class _Derivation:
             mass_matrix=mass_matrix,
             forcing=forcing,
             points=MappingProxyType(points),
+            bodies=bodies,
             kinetic_energy=kinetic,
             potential_energy=potential,
             latex_names=MappingProxyType(dict(self.latex)),

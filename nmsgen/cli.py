@@ -1,0 +1,171 @@
+"""The ``nmsgen`` command line: derive, generate, simulate, reproduce."""
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+import time
+from pathlib import Path
+from typing import Sequence
+
+from .errors import NmsgenError
+
+
+def _derive(args: argparse.Namespace) -> None:
+    from .symbolic_model import load
+
+    model = load(args.spec)
+    if args.latex:
+        print(model.equations_latex())
+        return
+    print(f"model {model.name}: coordinates {', '.join(model.joint_names)}")
+    print(f"inputs: {', '.join(model.input_names)}")
+    print("parameters: " + ", ".join(f"{p.name}={p.default:g}" for p in model.parameters))
+    print("\nM(q) u' = f(q, u, r) with")
+    n = len(model.coordinates)
+    for i in range(n):
+        for j in range(i, n):
+            print(f"M[{i},{j}] = {model.mass_matrix[i, j]}")
+    for i in range(n):
+        print(f"f[{i}] = {model.forcing[i]}")
+
+
+def _generate(args: argparse.Namespace) -> None:
+    from .codegen import write_module
+    from .symbolic_model import load
+
+    path = write_module(load(args.spec), args.output)
+    print(path)
+
+
+def _assignment(text: str) -> tuple[str, str]:
+    if "=" not in text:
+        raise NmsgenError(f"expected NAME=VALUE, got '{text}'")
+    name, value = text.split("=", 1)
+    return name.strip(), value.strip()
+
+
+def _number(name: str, text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise NmsgenError(f"{name}: '{text}' is not a number") from None
+
+
+def _schedule(name: str, text: str):
+    """``VALUE`` (constant) or ``T0:V0,T1:V1,...`` (switch times in s, values)."""
+    if ":" not in text:
+        return _number(name, text)
+    pairs = []
+    for item in text.split(","):
+        if ":" not in item:
+            raise NmsgenError(f"{name}: '{item}' is not TIME:VALUE")
+        t, v = item.split(":", 1)
+        pairs.append((_number(name, t), _number(name, v)))
+    return pairs
+
+
+def _simulate(args: argparse.Namespace) -> None:
+    from .simulate import simulate
+    from .symbolic_model import load
+
+    compiled = load(args.spec).compile()
+    parameters, angles, speeds = {}, {}, {}
+    for text in args.set:
+        name, value = _assignment(text)
+        number = _number(name, value)
+        owner, _, quantity = name.rpartition(".")
+        if owner in compiled.coordinates and quantity == "angle":
+            angles[owner] = number
+        elif owner in compiled.coordinates and quantity == "speed":
+            speeds[owner] = number
+        else:
+            parameters[name] = number
+    inputs = {}
+    for text in args.input:
+        name, value = _assignment(text)
+        compiled.input_index(name)
+        inputs[name] = _schedule(name, value)
+    trajectory = simulate(
+        compiled, args.duration, args.output_step, x0=compiled.state_vector(angles, speeds),
+        inputs=inputs, parameters=parameters, method=args.method,
+        rtol=args.rtol, atol=args.atol, step=args.step,
+    )
+    paths = {name: trajectory.point_path(name) for name in compiled.points}
+    header = ["time"] + list(compiled.state_names)
+    for name in compiled.points:
+        header += [f"{name}.x", f"{name}.y"]
+    output = Path(args.output)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    with output.open("w", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(header)
+        for k, t in enumerate(trajectory.time):
+            row = [t] + list(trajectory.states[k])
+            for name in compiled.points:
+                row += list(paths[name][k])
+            writer.writerow([f"{v:.12g}" for v in row])
+    print(f"wrote {len(trajectory.time)} rows to {output}")
+
+
+def _reproduce(args: argparse.Namespace) -> None:
+    start = time.perf_counter()
+    if args.study == "zajac-gordon":
+        from .studies.zajac_gordon import reproduce
+
+        report = reproduce(args.output)
+    else:  # argparse restricts the choices
+        raise NmsgenError(f"unknown study '{args.study}'")
+    print(report.read_text(encoding="utf-8"))
+    print(f"wrote {report} ({time.perf_counter() - start:.1f} s)")
+
+
+def parser() -> argparse.ArgumentParser:
+    main = argparse.ArgumentParser(prog="nmsgen", description=__doc__)
+    commands = main.add_subparsers(dest="command", required=True)
+
+    derive = commands.add_parser("derive", help="print the derived equations of a spec")
+    derive.add_argument("spec")
+    derive.add_argument("--latex", action="store_true", help="print M u' = f as LaTeX")
+    derive.set_defaults(run=_derive)
+
+    generate = commands.add_parser("generate", help="write the generated module of a spec")
+    generate.add_argument("spec")
+    generate.add_argument("-o", "--output", default=".", help="directory (default: current)")
+    generate.set_defaults(run=_generate)
+
+    simulate = commands.add_parser("simulate", help="simulate a spec and write a CSV")
+    simulate.add_argument("spec")
+    simulate.add_argument("--duration", type=float, required=True, help="s")
+    simulate.add_argument("--output-step", type=float, required=True, help="s")
+    simulate.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                          help="a parameter (upper_arm.mass=2.5) or an initial joint angle/speed "
+                               "(elbow.angle=1.2, rad; elbow.speed=0, rad/s)")
+    simulate.add_argument("--input", action="append", default=[], metavar="NAME=VALUE|T0:V0,T1:V1",
+                          help="an input, constant or piecewise constant (recoil.x=0:-2000,0.01:0)")
+    simulate.add_argument("--method", choices=("cvodes", "rk4"), default="cvodes")
+    simulate.add_argument("--rtol", type=float, default=1e-10)
+    simulate.add_argument("--atol", type=float, default=1e-10)
+    simulate.add_argument("--step", type=float, default=1e-4, help="rk4 step (s)")
+    simulate.add_argument("-o", "--output", required=True, help="CSV file")
+    simulate.set_defaults(run=_simulate)
+
+    reproduce = commands.add_parser("reproduce", help="reproduce one of the chapter's studies")
+    reproduce.add_argument("study", choices=("zajac-gordon",))
+    reproduce.add_argument("-o", "--output", default="out", help="directory (default: out)")
+    reproduce.set_defaults(run=_reproduce)
+    return main
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        args.run(args)
+    except NmsgenError as error:
+        print(f"nmsgen: error: {error}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

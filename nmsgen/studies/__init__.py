@@ -1,0 +1,1 @@
+"""The chapter's studies, each reproducible with ``nmsgen reproduce <name>``."""

@@ -1,0 +1,34 @@
+"""Shared fixtures: bundled models and N-link chains, derived and compiled once per session."""
+from __future__ import annotations
+
+import functools
+
+import pytest
+
+import nmsgen
+from nmsgen.models import bundled_spec, pendulum_chain_spec
+
+
+@functools.lru_cache(maxsize=None)
+def symbolic_bundled(name: str) -> nmsgen.SymbolicModel:
+    return nmsgen.load(bundled_spec(name))
+
+
+@functools.lru_cache(maxsize=None)
+def compiled_bundled(name: str):
+    return symbolic_bundled(name).compile()
+
+
+@functools.lru_cache(maxsize=None)
+def symbolic_chain(links: int) -> nmsgen.SymbolicModel:
+    return nmsgen.derive(nmsgen.parse_spec(pendulum_chain_spec(links), f"chain_{links}.toml"))
+
+
+@functools.lru_cache(maxsize=None)
+def compiled_chain(links: int):
+    return symbolic_chain(links).compile()
+
+
+@pytest.fixture(scope="session")
+def arm():
+    return compiled_bundled("chapter_arm")
