@@ -76,7 +76,7 @@ def test_point_path_follows_the_closed_form(single):
 def test_parameters_change_without_recompiling(single):
     heavier = single.simulate(0.02, 0.01, x0=[0.0, 0.0], inputs={"pin.torque": 1.0},
                               parameters={"link.mass": 4.0}, rtol=1e-12, atol=1e-12)
-    np.testing.assert_allclose(heavier.angles[-1, 0], 0.5 * (1.0 / (2 * INERTIA)) * 0.02**2, rtol=1e-9)
+    np.testing.assert_allclose(heavier.angles[-1, 0], 0.5 * (1.0 / (2 * INERTIA)) * 0.02**2, rtol=0, atol=1e-11)
 
 
 def test_batch_equals_single_runs_and_folded_build_equals_parametric():

@@ -1,0 +1,42 @@
+# nmsgen: every target creates the local virtual environment (.venv) when it is missing.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+INSTALLED := $(VENV)/.installed
+BENCH_INSTALLED := $(VENV)/.bench-installed
+MODELS := $(wildcard nmsgen/models/*.toml)
+
+.PHONY: demo test crosscheck bench generate clean
+
+$(INSTALLED): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $@
+
+$(BENCH_INSTALLED): $(INSTALLED)
+	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
+	touch $@
+
+## demo: reproduce the chapter's example A1 (Zajac & Gordon) into out/zajac-gordon
+demo: $(INSTALLED)
+	$(BIN)/nmsgen reproduce zajac-gordon -o out/zajac-gordon
+
+## test: the fast test suite (pytest; cross-engine checks excluded)
+test: $(INSTALLED)
+	$(BIN)/python -m pytest
+
+## crosscheck: trajectories against MuJoCo
+crosscheck: $(INSTALLED)
+	$(BIN)/python -m pytest -m crosscheck
+
+## bench: benchmarks side by side with the peers (PyDy, MuJoCo); prints ratios
+bench: $(BENCH_INSTALLED)
+	$(BIN)/python tests/benchmarks/run.py
+
+## generate: regenerate generated/ from the bundled specs
+generate: $(INSTALLED)
+	for spec in $(MODELS); do $(BIN)/nmsgen generate $$spec -o generated || exit 1; done
+
+clean:
+	rm -rf out .pytest_cache

@@ -1,0 +1,84 @@
+"""The command line end to end, including clear errors for bad input (no tracebacks)."""
+from __future__ import annotations
+
+import csv
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from nmsgen.cli import main
+from nmsgen.models import bundled_spec
+
+ARM = str(bundled_spec("chapter_arm"))
+
+
+def test_derive_prints_the_equations(capsys):
+    assert main(["derive", ARM]) == 0
+    text = capsys.readouterr().out
+    assert "M[0,1] =" in text and "f[1] =" in text and "gun.mass=1" in text
+
+
+def test_derive_latex(capsys):
+    assert main(["derive", ARM, "--latex"]) == 0
+    assert r"\left[\begin{matrix}" in capsys.readouterr().out
+
+
+def test_generate_writes_the_module(tmp_path, capsys):
+    assert main(["generate", ARM, "-o", str(tmp_path)]) == 0
+    assert (tmp_path / "chapter_arm.py").read_text().startswith('"""Compiled dynamics of model')
+
+
+def test_simulate_writes_a_csv_with_the_recoil(tmp_path, capsys):
+    output = tmp_path / "run.csv"
+    code = main(["simulate", ARM, "--duration", "0.1", "--output-step", "0.01",
+                 "--input", "recoil.x=0:-2000,0.01:0", "--input", "shoulder.torque=8.829",
+                 "--input", "elbow.torque=8.829", "--set", "gun.mass=1.0", "-o", str(output)])
+    assert code == 0
+    rows = list(csv.DictReader(output.open()))
+    assert len(rows) == 11
+    assert float(rows[0]["hand.x"]) == pytest.approx(0.45)
+    assert float(rows[-1]["hand.x"]) < 0.3  # pushed backward by the recoil
+
+
+def test_simulate_initial_angle_override(tmp_path, capsys):
+    output = tmp_path / "run.csv"
+    assert main(["simulate", ARM, "--duration", "0.01", "--output-step", "0.01", "--set", "elbow.angle=0.5",
+                 "-o", str(output)]) == 0
+    rows = list(csv.DictReader(output.open()))
+    assert float(rows[0]["elbow.angle"]) == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (["derive", "missing.toml"], "missing.toml: cannot read the file"),
+    (["simulate", ARM, "--duration", "0.1", "--output-step", "0.01", "--set", "arm.mass=2", "-o", "x.csv"],
+     "no parameter 'arm.mass'"),
+    (["simulate", ARM, "--duration", "0.1", "--output-step", "0.01", "--input", "recoil.z=1", "-o", "x.csv"],
+     "no input 'recoil.z'"),
+    (["simulate", ARM, "--duration", "0.1", "--output-step", "0.01", "--set", "gun.mass=heavy", "-o", "x.csv"],
+     "gun.mass: 'heavy' is not a number"),
+])
+def test_bad_input_is_one_clear_line(arguments, message, capsys):
+    assert main(arguments) == 2
+    error = capsys.readouterr().err
+    assert message in error
+    assert "Traceback" not in error
+
+
+def test_bad_spec_error_from_the_installed_command(tmp_path):
+    spec = tmp_path / "typo.toml"
+    spec.write_text(open(ARM).read().replace("mass = 2.0\nsource = \"45 cm x 5 cm, 2 kg (chapter); centre",
+                                             "mas = 2.0\nsource = \"45 cm x 5 cm, 2 kg (chapter); centre", 1))
+    run = subprocess.run([sys.executable, "-m", "nmsgen.cli", "derive", str(spec)], capture_output=True, text=True)
+    assert run.returncode == 2
+    assert f"{spec}: segments[1] (upper_arm).mas: unknown key (did you mean 'mass'?)" in run.stderr
+    assert "Traceback" not in run.stderr
+
+
+def test_reproduce_zajac_gordon(tmp_path, capsys):
+    assert main(["reproduce", "zajac-gordon", "-o", str(tmp_path)]) == 0
+    report = (tmp_path / "zajac_gordon.md").read_text()
+    assert "eqs. 10.2–10.3" in report and "**agrees**" in report
+    assert (tmp_path / "zajac_gordon.png").stat().st_size > 10_000
+    assert (tmp_path / "zajac_gordon.svg").is_file()
