@@ -27,18 +27,28 @@ def expressions(q, u, r, p):
     """
     x0 = p[4]**2
     x1 = ca.cos(q[0])
-    x2 = p[2]*p[6]
-    x3 = p[3]*x1
-    x4 = ca.sin(q[0])
-    x5 = p[3]*x4
-    x6 = u[0]**2
-    x7 = x0*x6
+    x2 = ca.sin(q[0])
+    x3 = u[0]**2
+    x4 = p[2]*p[6]
+    x5 = p[3]*x1
+    x6 = p[3]*x2
+    x7 = x0*x3
+    k0 = p[4]*p[2]
+    k1 = p[5] + p[2]*x0
+    k2 = x1
+    k3 = x2
+    k4 = k0*k2
+    k5 = k0*k3
+    k6 = x3
+    k7 = -k4*k6
+    k8 = -k5*k6 + x4
+    k9 = p[6]*k4
     return {
-        "mass_matrix": [[p[5] + p[2]*x0]],
-        "forcing": [r[0] - p[4]*x1*x2],
-        "points": [([p[0] + x3, p[1] + x5], [-u[0]*x5, u[0]*x3], [[-x5], [x3]])],
-        "kinetic_energy": (1/2)*p[5]*x6 + (1/2)*p[2]*(x1**2*x7 + x4**2*x7),
-        "potential_energy": x2*(p[1] + p[4]*x4),
+        "mass_matrix": [[k1]],
+        "forcing": [r[0] - k9],
+        "points": [([p[0] + x5, p[1] + x6], [-u[0]*x6, u[0]*x5], [[-x6], [x5]])],
+        "kinetic_energy": (1/2)*p[5]*x3 + (1/2)*p[2]*(x1**2*x7 + x2**2*x7),
+        "potential_energy": x4*(p[1] + p[4]*x2),
     }
 
 

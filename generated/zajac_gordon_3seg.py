@@ -26,38 +26,63 @@ def expressions(q, u, r, p):
     position, velocity and 2 x n Jacobian, and the kinetic and potential energies.
     """
     x0 = p[4]**2
-    x1 = p[8]*p[6]*p[2]
-    x2 = x1*ca.cos(q[1])
-    x3 = p[8]**2*p[6] + p[9]
-    x4 = ca.cos(q[0])
-    x5 = p[2]*x4
-    x6 = p[6]*p[10]
-    x7 = p[10]*p[3]
-    x8 = ca.sin(q[1])
-    x9 = u[0] + u[1]
-    x10 = x9**2
-    x11 = q[0] + q[1]
-    x12 = ca.cos(x11)
-    x13 = p[8]*x12
-    x14 = u[0]**2
-    x15 = x1*x14*x8 + x13*x6
-    x16 = p[7]*x12
-    x17 = x16 + x5
-    x18 = ca.sin(q[0])
-    x19 = p[2]*x18
-    x20 = ca.sin(x11)
-    x21 = p[7]*x20
-    x22 = x19 + x21
-    x23 = u[0]*x19
-    x24 = u[0]*x5
-    x25 = x0*x14
-    x26 = p[8]*x20
+    x1 = ca.cos(q[0])
+    x2 = ca.sin(q[0])
+    x3 = q[0] + q[1]
+    x4 = ca.cos(x3)
+    x5 = ca.sin(x3)
+    x6 = u[0] + u[1]
+    x7 = u[0]**2
+    x8 = p[10]*p[3]
+    k1 = p[8]*p[6]
+    k10 = x4
+    k16 = k1*k10
+    k4 = x1
+    k8 = k4*p[2]
+    x9 = k16*k8
+    k11 = x5
+    k17 = k1*k11
+    k5 = x2
+    k9 = k5*p[2]
+    x10 = k17*k9
+    x11 = p[2]*x1
+    x12 = p[7]*x4
+    x13 = x11 + x12
+    x14 = p[2]*x2
+    x15 = p[7]*x5
+    x16 = x14 + x15
+    x17 = u[0]*x14
+    x18 = u[0]*x11
+    x19 = x0*x7
+    x20 = p[8]*x5
+    k0 = p[4]*p[3]
+    k2 = p[5] + p[3]*x0
+    k3 = p[8]**2*p[6] + p[9]
+    k6 = k0*k4
+    k7 = k0*k5
+    k12 = x6
+    k13 = x7
+    k14 = -k13*k8
+    k15 = p[10] - k13*k9
+    k18 = k12**2
+    k19 = p[6]*k14 - k16*k18
+    k20 = p[6]*k15 - k17*k18
+    k21 = -k14*k17 + k15*k16
+    k22 = x7
+    k23 = k19 - k22*k6
+    k24 = k20 - k22*k7 + x8
+    k25 = p[10]*k6 - k19*k9 + k20*k8 + k21
+    k26 = p[6] + p[3]
+    k27 = p[6]*k8 + k16 + k6
+    k28 = p[6]*k9 + k17 + k7
+    k29 = p[6]*p[2]**2 + k2 + k3 + 2*x10 + 2*x9
+    k30 = k3 + x10 + x9
     return {
-        "mass_matrix": [[p[6]*p[2]**2 + p[5] + p[3]*x0 + 2*x2 + x3, x2 + x3], [x2 + x3, x3]],
-        "forcing": [r[0] + p[8]*p[6]*p[2]*x10*x8 - p[4]*x4*x7 - x15 - x5*x6, r[1] - x15],
-        "points": [([p[0] + x17, p[1] + x22], [-x21*x9 - x23, x16*x9 + x24], [[-x22, -x21], [x17, x16]])],
-        "kinetic_energy": (1/2)*p[9]*x10 + (1/2)*p[6]*((-x23 - x26*x9)**2 + (x13*x9 + x24)**2) + (1/2)*p[5]*x14 + (1/2)*p[3]*(x18**2*x25 + x25*x4**2),
-        "potential_energy": x6*(p[1] + x19 + x26) + x7*(p[1] + p[4]*x18),
+        "mass_matrix": [[k29, k30], [k30, k3]],
+        "forcing": [r[0] - k25, -k21 + r[1]],
+        "points": [([p[0] + x13, p[1] + x16], [-x15*x6 - x17, x12*x6 + x18], [[-x16, -x15], [x13, x12]])],
+        "kinetic_energy": (1/2)*p[9]*x6**2 + (1/2)*p[6]*((-x17 - x20*x6)**2 + (p[8]*x4*x6 + x18)**2) + (1/2)*p[5]*x7 + (1/2)*p[3]*(x1**2*x19 + x19*x2**2),
+        "potential_energy": p[6]*p[10]*(p[1] + x14 + x20) + x8*(p[1] + p[4]*x2),
     }
 
 

@@ -49,6 +49,32 @@ class _CasadiPrinter(PythonCodePrinter):
         return super()._print_Pow(expr, rational=rational)
 
 
+def _evaluation_order(definitions: dict[sympy.Symbol, sympy.Expr]) -> list[sympy.Symbol]:
+    """The defined symbols ordered so that each comes after everything it uses (deterministic:
+    depth first, in the order of ``definitions``)."""
+    order: list[sympy.Symbol] = []
+    done: set[sympy.Symbol] = set()
+
+    def visit(symbol: sympy.Symbol) -> None:
+        stack = [(symbol, iter(sorted(definitions[symbol].free_symbols & definitions.keys(), key=str)))]
+        while stack:
+            current, pending = stack[-1]
+            for dependency in pending:
+                if dependency not in done:
+                    stack.append((dependency, iter(sorted(definitions[dependency].free_symbols & definitions.keys(), key=str))))
+                    break
+            else:
+                stack.pop()
+                if current not in done:
+                    done.add(current)
+                    order.append(current)
+
+    for symbol in definitions:
+        if symbol not in done:
+            visit(symbol)
+    return order
+
+
 def spec_digest(model: SymbolicModel) -> str:
     """SHA-256 of the spec file's bytes (empty string's digest for specs parsed from text)."""
     path = Path(model.spec.file)
@@ -67,19 +93,24 @@ def generate_module(model: SymbolicModel) -> str:
     for i, parameter in enumerate(model.parameters):
         names[parameter.symbol] = f"p[{i}]"
     n = len(model.coordinates)
-    outputs: list[sympy.Expr] = []
+    program = model.evaluation
     upper = [(i, j) for i in range(n) for j in range(i, n)]
-    outputs += [model.mass_matrix[i, j] for i, j in upper]
-    outputs += list(model.forcing)
+    outputs: list[sympy.Expr] = [expression for _, expression in program.assignments]
+    outputs += [program.mass_matrix[i, j] for i, j in upper]
+    outputs += list(program.forcing)
     for point in model.points.values():
         outputs += list(point.position) + list(point.velocity) + list(point.jacobian)
     outputs += [model.kinetic_energy, model.potential_energy]
     replacements, reduced = sympy.cse(
         outputs, symbols=sympy.numbered_symbols("x"), optimizations=None, order="canonical"
     )
+    definitions = dict(replacements)
+    definitions.update((symbol, reduced[k]) for k, (symbol, _) in enumerate(program.assignments))
     printer = _CasadiPrinter(names)
-    body = "\n".join(f"    {symbol} = {printer.doprint(value)}" for symbol, value in replacements) or "    pass"
-    printed = [printer.doprint(e) for e in reduced]
+    body = "\n".join(
+        f"    {symbol} = {printer.doprint(definitions[symbol])}" for symbol in _evaluation_order(definitions)
+    ) or "    pass"
+    printed = [printer.doprint(e) for e in reduced[len(program.assignments):]]
     cursor = 0
 
     def take(count: int) -> list[str]:

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Mapping
 
 import sympy
 
-from . import kane
+from . import kane, recursive
 from .conventions import FORCE_COMPONENTS, TORQUE_SUFFIX
 from .kinematics import Arm, Tree, WorldPoint, jacobian, position, velocity
 from .parameters import Parameter, ParameterTable
@@ -42,7 +42,8 @@ class SymbolicModel:
     """The derived equations of one model. Immutable; build it with :func:`derive`.
 
     ``bodies`` are the moving rigid bodies and particles (mass, central inertia, centre of mass)
-    the equations were assembled from.
+    the equations were assembled from. ``evaluation`` computes the same M and f recursively
+    (:mod:`nmsgen.recursive`): it is what code generation emits.
     """
 
     spec: Spec
@@ -54,6 +55,7 @@ class SymbolicModel:
     forcing: sympy.ImmutableMatrix
     points: Mapping[str, PointKinematics]
     bodies: tuple[kane.Body, ...]
+    evaluation: recursive.Program
     kinetic_energy: sympy.Expr
     potential_energy: sympy.Expr
     latex_names: Mapping[sympy.Symbol, str] = field(repr=False)
@@ -219,6 +221,11 @@ class _Derivation:
         tree = self.tree
         mass_matrix = kane.mass_matrix(tree, bodies)
         forcing = kane.forcing(tree, bodies, gravity, tuple(loads), torques)
+        links = tuple(
+            recursive.SegmentLinks(j.child, j.parent, index, self.joint_arms[j.child][-1])
+            for index, j in enumerate(spec.joints)
+        )
+        evaluation = recursive.program(tree, links, bodies, tuple(loads), gravity, torques)
         points = {
             name: PointKinematics(
                 name,
@@ -245,6 +252,7 @@ class _Derivation:
             forcing=forcing,
             points=MappingProxyType(points),
             bodies=bodies,
+            evaluation=evaluation,
             kinetic_energy=kinetic,
             potential_energy=potential,
             latex_names=MappingProxyType(dict(self.latex)),

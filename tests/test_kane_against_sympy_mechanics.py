@@ -168,3 +168,25 @@ def test_mass_matrix_is_symmetric_positive_definite(models):
         mass = compiled.mass_matrix(np.r_[angles, 0, 0, 0])
         np.testing.assert_array_equal(mass, mass.T)
         assert np.linalg.eigvalsh(mass).min() > 0
+
+
+def test_readable_equations_match_sympy_kanes_method(models):
+    """The printed M and f (nmsgen.kane) — not only the generated recursive program — are right."""
+    symbolic, _, (reference_mass, reference_forcing) = models
+    defaults = symbolic.parameter_defaults()
+    symbols = list(symbolic.coordinates) + list(symbolic.speeds) + list(symbolic.inputs)
+    mass = sympy.lambdify(symbols, symbolic.mass_matrix.subs(defaults), "numpy")
+    forcing = sympy.lambdify(symbols, symbolic.forcing.subs(defaults), "numpy")
+    rng = np.random.default_rng(11)
+    for _ in range(10):
+        arguments = list(rng.uniform(-3, 3, 6)) + list(rng.uniform(-20, 20, 5))
+        np.testing.assert_allclose(mass(*arguments), reference_mass(*arguments), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(np.ravel(forcing(*arguments)), np.ravel(reference_forcing(*arguments)),
+                                   rtol=1e-11, atol=1e-11)
+
+
+def test_recursive_program_equals_the_readable_equations_symbolically(models):
+    symbolic, _, _ = models
+    mass, forcing = symbolic.evaluation.substituted()
+    for difference in list(mass - symbolic.mass_matrix) + list(forcing - symbolic.forcing):
+        assert sympy.simplify(sympy.expand_trig(sympy.expand(difference))) == 0
