@@ -42,20 +42,20 @@ def find_compiler() -> str:
     )
 
 
-def c_source(model: CompiledModel, name: str) -> str:
-    """The C source of all of ``model``'s functions (deterministic for a given model)."""
+def c_source(functions: dict[str, ca.Function], name: str) -> str:
+    """The C source of ``functions`` (deterministic for given functions)."""
     generator = ca.CodeGenerator(f"{name}.c", {"with_header": False})
-    for key in sorted(model.functions):
-        generator.add(model.functions[key])
+    for key in sorted(functions):
+        generator.add(functions[key])
     return generator.dump()
 
 
-def compile_c(model: CompiledModel, cache_directory: str | Path | None = None,
-              flags: tuple[str, ...] = DEFAULT_FLAGS) -> CompiledModel:
-    """``model`` with its functions replaced by C-compiled equivalents (cached by content hash)."""
+def build_library(functions: dict[str, ca.Function], name: str, cache_directory: str | Path | None = None,
+                  flags: tuple[str, ...] = DEFAULT_FLAGS) -> dict[str, ca.Function]:
+    """C-compiled equivalents of ``functions`` (each a ``casadi.external``), cached by the hash of
+    their source and the flags; the keys must be the functions' own names."""
     compiler = find_compiler()
-    name = f"nmsgen_{model.name}"
-    source = c_source(model, name)
+    source = c_source(functions, name)
     digest = hashlib.sha256((source + "\0" + " ".join(flags)).encode()).hexdigest()[:20]
     directory = Path(cache_directory) if cache_directory is not None else default_cache_directory()
     directory.mkdir(parents=True, exist_ok=True)
@@ -69,5 +69,11 @@ def compile_c(model: CompiledModel, cache_directory: str | Path | None = None,
         if result.returncode != 0:
             raise ToolchainError(f"C compilation failed ({' '.join(command)}):\n{result.stderr[-2000:]}")
         partial.replace(library)
-    functions = {key: ca.external(key, str(library)) for key in model.functions}
+    return {key: ca.external(function.name(), str(library)) for key, function in functions.items()}
+
+
+def compile_c(model: CompiledModel, cache_directory: str | Path | None = None,
+              flags: tuple[str, ...] = DEFAULT_FLAGS) -> CompiledModel:
+    """``model`` with its functions replaced by C-compiled equivalents (cached by content hash)."""
+    functions = build_library(dict(model.functions), f"nmsgen_{model.name}", cache_directory, flags)
     return dataclasses.replace(model, functions=MappingProxyType(functions))

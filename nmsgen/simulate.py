@@ -144,34 +144,55 @@ def _cvodes_function(model: CompiledModel, grid: np.ndarray, breaks: set[float],
     return ca.Function("simulation", symbols, [ca.horzcat(*columns)])
 
 
+def _rk4_step(model: CompiledModel) -> ca.Function:
+    """One classical RK4 step ``(x, r[, p], h) -> x⁺``, flattened into one SX function when the
+    model's dynamics are SX (so the step is a single straight-line program)."""
+    dynamics = model.functions["forward_dynamics"]
+    symbol = ca.SX if dynamics.is_a("SXFunction") else ca.MX
+    x = symbol.sym("x", model.n_states)
+    r = symbol.sym("r", len(model.inputs))
+    h = symbol.sym("h")
+    extra = [symbol.sym("p", len(model.parameters))] if model.takes_parameters else []
+    k1 = dynamics(x, r, *extra)
+    k2 = dynamics(x + h / 2 * k1, r, *extra)
+    k3 = dynamics(x + h / 2 * k2, r, *extra)
+    k4 = dynamics(x + h * k3, r, *extra)
+    return ca.Function("rk4_step", [x, r, *extra, h], [x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+
+
 def _rk4_function(model: CompiledModel, grid: np.ndarray, step: float) -> ca.Function:
-    x, r, p, xdot = _dae(model)
-    h = ca.MX.sym("h")
-    symbols = [x, r] + ([p] if p is not None else [])
-    f = ca.Function("f", symbols, [xdot])
-    extra = [p] if p is not None else []
-    k1 = f(x, r, *extra)
-    k2 = f(x + h / 2 * k1, r, *extra)
-    k3 = f(x + h / 2 * k2, r, *extra)
-    k4 = f(x + h * k3, r, *extra)
-    rk4_step = ca.Function("rk4_step", [x, r, *extra, h], [x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
-    steppers: dict[int, ca.Function] = {}
+    """Fixed-step RK4 over the grid; runs of equal intervals become one ``mapaccum`` loop."""
+    rk4_step = _rk4_step(model)
     x0 = ca.MX.sym("x0", model.n_states)
     inputs = ca.MX.sym("inputs", len(model.inputs), len(grid) - 1)
-    parameters = ca.MX.sym("parameters", len(model.parameters)) if p is not None else None
-    current = x0
-    columns = [x0]
-    for k in range(len(grid) - 1):
-        length = grid[k + 1] - grid[k]
-        count = max(1, math.ceil(length / step - 1e-9))
-        if count not in steppers:
-            steppers[count] = rk4_step.mapaccum(f"rk4_{count}", count)
-        extras = [parameters] if parameters is not None else []
-        trace = steppers[count](current, inputs[:, k], *extras, length / count)
-        current = trace[:, -1]
-        columns.append(current)
-    symbols_out = [x0, inputs] + ([parameters] if parameters is not None else [])
-    return ca.Function("simulation", symbols_out, [ca.horzcat(*columns)])
+    parameters = [ca.MX.sym("parameters", len(model.parameters))] if model.takes_parameters else []
+    lengths = np.diff(grid)
+    counts = [max(1, math.ceil(length / step - 1e-9)) for length in lengths]
+    interval_functions: dict[tuple[int, float], ca.Function] = {}
+
+    def interval(count: int, length: float) -> ca.Function:
+        """(x, r[, p]) -> x after ``count`` steps of ``length / count``."""
+        key = (count, float(length))
+        if key not in interval_functions:
+            x = ca.MX.sym("x", model.n_states)
+            r = ca.MX.sym("r", len(model.inputs))
+            p = [ca.MX.sym("p", len(model.parameters))] if parameters else []
+            trace = rk4_step.mapaccum(f"steps_{len(interval_functions)}", count)(x, r, *p, length / count)
+            interval_functions[key] = ca.Function(f"interval_{len(interval_functions)}", [x, r, *p], [trace[:, -1]])
+        return interval_functions[key]
+
+    current, columns, k = x0, [x0], 0
+    while k < len(lengths):
+        run = k
+        while run + 1 < len(lengths) and counts[run + 1] == counts[k] and abs(lengths[run + 1] - lengths[k]) < _TIME_TOLERANCE:
+            run += 1
+        size = run - k + 1
+        loop = interval(counts[k], lengths[k]).mapaccum(f"intervals_{k}", size)
+        states = loop(current, inputs[:, k:run + 1], *parameters)
+        columns.append(states)
+        current = states[:, -1]
+        k = run + 1
+    return ca.Function("simulation", [x0, inputs, *parameters], [ca.horzcat(*columns)])
 
 
 def simulation_function(model: CompiledModel, grid: np.ndarray, breaks: set[float] = frozenset(),
@@ -191,12 +212,14 @@ def simulation_function(model: CompiledModel, grid: np.ndarray, breaks: set[floa
 
 def simulate(model: CompiledModel, duration: float, output_step: float, x0=None,
              inputs: Schedule | None = None, parameters: Mapping[str, float] | np.ndarray | None = None,
-             method: str = "cvodes", rtol: float = 1e-10, atol: float = 1e-10, step: float = 1e-4
-             ) -> Trajectory:
-    """Simulate from ``x0`` (default: the spec's initial state) for ``duration`` seconds."""
+             method: str = "cvodes", rtol: float = 1e-10, atol: float = 1e-10, step: float = 1e-4,
+             c_code: bool = False) -> Trajectory:
+    """Simulate from ``x0`` (default: the spec's initial state) for ``duration`` seconds; the
+    options are those of :func:`simulate_batch`."""
     batch = simulate_batch(model, duration, output_step, None if x0 is None else np.atleast_2d(x0),
                            None if inputs is None else [inputs],
-                           None if parameters is None else [parameters], method, rtol, atol, step, threads=1)
+                           None if parameters is None else [parameters], method, rtol, atol, step, threads=1,
+                           c_code=c_code)
     return Trajectory(model, batch.time, batch.states[0], None if batch.parameters is None else batch.parameters[0])
 
 
@@ -221,12 +244,13 @@ def simulate_batch(model: CompiledModel, duration: float, output_step: float, x0
                    inputs: Sequence[Schedule] | None = None,
                    parameters: Sequence[Mapping[str, float] | np.ndarray] | None = None,
                    method: str = "cvodes", rtol: float = 1e-10, atol: float = 1e-10, step: float = 1e-4,
-                   threads: int = 2) -> BatchTrajectory:
+                   threads: int = 2, c_code: bool = False) -> BatchTrajectory:
     """Simulate a batch in one CasADi call mapped over ``threads`` threads.
 
     ``x0s`` is (B, n_states), ``inputs`` a list of B schedules, ``parameters`` a list of B
     override dicts or parameter vectors; any of them may be ``None`` (defaults) and a length-1
-    list is repeated over the batch.
+    list is repeated over the batch. With ``c_code`` (RK4 only) the whole simulation loop is
+    generated as C, compiled and cached (:mod:`nmsgen.ccode`).
     """
     sizes = {len(a) for a in (x0s, inputs, parameters) if a is not None}
     if len(sizes - {1}) > 1:
@@ -251,6 +275,12 @@ def simulate_batch(model: CompiledModel, duration: float, output_step: float, x0
         raise ModelError(f"initial states need {model.n_states} columns, got {states0.shape[1]}")
     input_blocks = [_input_matrix(model, s, grid) for s in repeat(schedules)]
     function = simulation_function(model, grid, breaks, method, rtol, atol, step)
+    if c_code:
+        if method != "rk4":
+            raise ModelError("c_code needs method='rk4' (CasADi cannot generate C for CVODES)")
+        from .ccode import build_library
+
+        function = build_library({"simulation": function}, f"nmsgen_simulation_{model.name}")["simulation"]
     arguments = [states0.T, np.hstack(input_blocks)]
     parameter_matrix = None
     if model.takes_parameters:

@@ -118,3 +118,15 @@ def _chain(links: int) -> str:
 def test_bad_requests_are_clear_errors(single, call, message):
     with pytest.raises(ModelError, match=message):
         call(single)
+
+
+def test_c_code_simulation_equals_the_casadi_one(tmp_path, monkeypatch):
+    monkeypatch.setenv("NMSGEN_CACHE", str(tmp_path))
+    model = nmsgen.derive(nmsgen.parse_spec(_chain(2), "chain.toml")).compile()
+    schedule = {"joint_1.torque": [(0.0, 1.0), (0.025, 0.0)]}
+    plain = model.simulate(0.1, 0.01, inputs=schedule, method="rk4", step=1e-3)
+    compiled = model.simulate(0.1, 0.01, inputs=schedule, method="rk4", step=1e-3, c_code=True)
+    np.testing.assert_allclose(compiled.states, plain.states, rtol=1e-12, atol=1e-13)
+    assert list(tmp_path.glob("*.so"))
+    with pytest.raises(ModelError, match="needs method='rk4'"):
+        model.simulate(0.1, 0.01, c_code=True)
