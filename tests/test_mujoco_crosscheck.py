@@ -13,27 +13,9 @@ import pytest
 mujoco = pytest.importorskip("mujoco")
 
 from conftest import compiled_bundled, compiled_chain
+from mujoco_models import TIMESTEP, chain_mjcf
 
 pytestmark = pytest.mark.crosscheck
-
-TIMESTEP = 1e-5
-
-
-def chain_mjcf(links: int, length=0.4, mass=1.0, width=0.04, base_length=0.1, gun_mass=None,
-               gravity=9.81) -> str:
-    inertia = mass * (length**2 + width**2) / 12
-    body = ""
-    for i in reversed(range(1, links + 1)):
-        position = f"{base_length} 0 0" if i == 1 else f"{length} 0 0"
-        gun = ""
-        if i == links and gun_mass is not None:
-            gun = (f'<body name="gun" pos="{length} 0 0"><inertial pos="0 0 0" mass="{gun_mass}" '
-                   'diaginertia="1e-12 1e-12 1e-12"/></body>')
-        body = (f'<body name="link_{i}" pos="{position}"><joint name="joint_{i}" type="hinge" axis="0 0 1"/>'
-                f'<inertial pos="{length / 2} 0 0" mass="{mass}" diaginertia="{inertia} {inertia} {inertia}"/>'
-                f"{body}{gun}</body>")
-    return (f'<mujoco><option timestep="{TIMESTEP}" integrator="RK4" gravity="0 {-gravity} 0"/>'
-            f"<worldbody>{body}</worldbody></mujoco>")
 
 
 def mujoco_run(xml: str, q0, duration: float, output_step: float, joint_torques=None, gun_force=None,

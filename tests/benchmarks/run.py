@@ -1,0 +1,255 @@
+"""`make bench`: nmsgen side by side with its peers, in one run, reported as ratios.
+
+1. Spec → CasADi functions against PyDy's pipeline (SymPy KanesMethod + generate_ode_function,
+   cython backend), planar N-link chains (each PyDy run in a subprocess with a time limit).
+2. Forward-dynamics size (CasADi instructions), parameters folded and kept as inputs.
+3. Evaluation time per call of the C-compiled dynamics and state Jacobian (inside a C loop),
+   against MuJoCo's mj_forward.
+4. A 1-s simulation of the 3-link chain, RK4 at dt = 1e-4 in both engines, against MuJoCo.
+5. 1,000 batched 1-s simulations of the 3-link chain on both cores.
+
+Timings are wall-clock medians of repeated runs on this machine; nothing here asserts a time.
+Results are printed and written to out/bench/results.json.
+
+Usage: python tests/benchmarks/run.py [--links 2,4,6,8,10,12] [--pydy-timeout 600] [--skip-pydy]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+import nmsgen
+from nmsgen.ccode import build_library, compile_c
+from nmsgen.codegen import generate_module
+from nmsgen.compiled import CompiledModel
+from nmsgen.models import pendulum_chain_spec
+from nmsgen.simulate import _grid, output_times, simulate_batch, simulation_function
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent.parent
+
+
+def median_time(function, repeats: int = 5) -> float:
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def nmsgen_pipeline(links: int, c_directory: str) -> dict:
+    start = time.perf_counter()
+    model = nmsgen.derive(nmsgen.parse_spec(pendulum_chain_spec(links), f"chain_{links}.toml"))
+    derived = time.perf_counter()
+    source = generate_module(model)
+    generated = time.perf_counter()
+    compiled = CompiledModel.from_source(source)
+    built = time.perf_counter()
+    compile_c(compiled, c_directory)
+    c_built = time.perf_counter()
+    return {"derive_s": derived - start, "generate_s": generated - derived, "casadi_s": built - generated,
+            "total_s": built - start, "total_with_c_s": c_built - start}
+
+
+def pydy_pipeline(links: int, timeout: float) -> dict | None:
+    with tempfile.TemporaryDirectory() as directory:
+        try:
+            run = subprocess.run([sys.executable, str(HERE / "pydy_chain.py"), str(links), directory],
+                                 capture_output=True, text=True, timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return {"timeout_s": timeout}
+    if run.returncode != 0:
+        return {"error": run.stderr.strip().splitlines()[-1] if run.stderr.strip() else "failed"}
+    return json.loads(run.stdout.strip().splitlines()[-1])
+
+
+def section_codegen(links_list, timeout, skip_pydy) -> list[dict]:
+    print("\n## 1. Spec -> CasADi functions vs PyDy (KanesMethod + generate_ode_function, cython)")
+    print(f"{'N':>3} {'nmsgen (s)':>11} {'nmsgen+C (s)':>13} {'PyDy kane (s)':>14} {'PyDy total (s)':>15} {'ratio':>7}")
+    rows = []
+    with tempfile.TemporaryDirectory() as c_directory:
+        for links in links_list:
+            ours = nmsgen_pipeline(links, c_directory)
+            theirs = None if skip_pydy else pydy_pipeline(links, timeout)
+            row = {"links": links, "nmsgen": ours, "pydy": theirs}
+            if theirs and "total_s" in theirs:
+                ratio = theirs["total_s"] / ours["total_s"]
+                row["ratio_pydy_over_nmsgen"] = ratio
+                pydy_text = f"{theirs['kanes_equations_s']:14.2f} {theirs['total_s']:15.2f} {ratio:6.1f}x"
+            elif theirs and "timeout_s" in theirs:
+                pydy_text = f"{'':>14} {'> ' + format(theirs['timeout_s'], '.0f'):>15} {'> ' + format(theirs['timeout_s'] / ours['total_s'], '.0f') + 'x':>7}"
+            else:
+                pydy_text = f"{'skipped' if theirs is None else theirs.get('error', '?')[:30]:>30}"
+            print(f"{links:3d} {ours['total_s']:11.2f} {ours['total_with_c_s']:13.2f} {pydy_text}")
+            rows.append(row)
+    return rows
+
+
+def section_instructions(links_list) -> list[dict]:
+    print("\n## 2. Forward-dynamics size (Function.n_instructions)")
+    print(f"{'N':>3} {'folded':>8} {'parametric':>11}")
+    rows = []
+    for links in links_list:
+        model = nmsgen.derive(nmsgen.parse_spec(pendulum_chain_spec(links)))
+        folded = model.compile(fold_parameters=True).functions["forward_dynamics"].n_instructions()
+        parametric = model.compile().functions["forward_dynamics"].n_instructions()
+        print(f"{links:3d} {folded:8d} {parametric:11d}")
+        rows.append({"links": links, "folded": folded, "parametric": parametric})
+    return rows
+
+
+def chain_mjcf(links: int, timestep: float) -> str:
+    sys.path.insert(0, str(ROOT / "tests"))
+    from mujoco_models import chain_mjcf as build
+
+    return build(links, timestep=timestep)
+
+
+def section_evaluation(directory: str) -> dict:
+    import mujoco
+
+    print("\n## 3. One evaluation of the 3-link chain's dynamics (C, timed inside a C loop of 100,000 calls)")
+    model = nmsgen.derive(nmsgen.parse_spec(pendulum_chain_spec(3))).compile(fold_parameters=True)
+    dynamics = model.functions["forward_dynamics"]
+    x = ca.SX.sym("x", 6)
+    r = ca.SX.sym("r", 5)
+    jacobian = ca.jacobian(dynamics(x, r), x)
+    # Each iteration feeds its result back (x <- x + 1e-12 * result) so no call can be skipped.
+    # Nested loops (1,000 x 100): CasADi's mapaccum over 100,000 items is slower per item.
+    count = 100_000
+
+    def loop(name: str, result) -> ca.Function:
+        inner = ca.Function(f"{name}_step", [x, r], [x + 1e-12 * result]).mapaccum(f"{name}_inner", 100)
+        state, inputs = ca.MX.sym("x", 6), ca.MX.sym("r", 5)
+        block = ca.Function(f"{name}_block", [state, inputs], [inner(state, inputs)[:, -1]])
+        return block.mapaccum(name, count // 100)
+
+    loops = build_library({"dynamics_loop": loop("dynamics_loop", dynamics(x, r)),
+                           "jacobian_loop": loop("jacobian_loop", ca.mtimes(jacobian, ca.DM.ones(6)))},
+                          "nmsgen_bench_eval", directory)
+    x0 = np.array(model.initial_state)
+    zeros = np.zeros(5)
+    dynamics_time = median_time(lambda: loops["dynamics_loop"](x0, zeros)) / count
+    jacobian_time = median_time(lambda: loops["jacobian_loop"](x0, zeros)) / count
+    mj_model = mujoco.MjModel.from_xml_string(chain_mjcf(3, 1e-4))
+    data = mujoco.MjData(mj_model)
+    data.qpos[:] = model.initial_state[:3]
+
+    def mujoco_forward(calls=20_000):
+        for _ in range(calls):
+            mujoco.mj_forward(mj_model, data)
+
+    mujoco_time = median_time(mujoco_forward) / 20_000
+    print(f"nmsgen forward dynamics: {dynamics_time * 1e9:8.0f} ns   state Jacobian (AD): {jacobian_time * 1e9:8.0f} ns")
+    print(f"MuJoCo mj_forward (Python loop, includes ~call overhead): {mujoco_time * 1e9:8.0f} ns"
+          f"   ratio {mujoco_time / dynamics_time:.1f}x")
+    return {"nmsgen_dynamics_ns": dynamics_time * 1e9, "nmsgen_state_jacobian_ns": jacobian_time * 1e9,
+            "mujoco_forward_ns": mujoco_time * 1e9}
+
+
+def mujoco_rollout(links: int, q0: np.ndarray, steps: int, timestep: float, runs: int = 1, threads: int = 1):
+    import mujoco
+    from mujoco import rollout
+
+    mj_model = mujoco.MjModel.from_xml_string(chain_mjcf(links, timestep))
+    data = [mujoco.MjData(mj_model) for _ in range(threads)]
+    size = mujoco.mj_stateSize(mj_model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    initial = np.zeros((runs, size))
+    for k in range(runs):
+        data[0].qpos[:] = q0[k]
+        data[0].qvel[:] = 0.0
+        state = np.zeros(size)
+        mujoco.mj_getState(mj_model, data[0], state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        initial[k] = state
+    return mj_model, data, initial, (lambda: rollout.rollout(mj_model, data if threads > 1 else data[0], initial,
+                                                             nstep=steps))
+
+
+def section_single_simulation(directory: str) -> dict:
+    print("\n## 4. A 1-s simulation of the 3-link chain, RK4, dt = 1e-4 (10,000 steps)")
+    model = nmsgen.derive(nmsgen.parse_spec(pendulum_chain_spec(3))).compile(fold_parameters=True)
+    grid = _grid(output_times(1.0, 0.01), set())
+    function = simulation_function(model, grid, set(), "rk4", step=1e-4)
+    compiled = build_library({"simulation": function}, "nmsgen_bench_sim", directory)["simulation"]
+    x0 = np.array(model.initial_state)
+    inputs = np.zeros((5, len(grid) - 1))
+    ours_c = median_time(lambda: compiled(x0, inputs))
+    ours_vm = median_time(lambda: function(x0, inputs), repeats=3)
+    final = np.array(compiled(x0, inputs))[:, -1]
+    _, _, _, run = mujoco_rollout(3, x0[None, :3], 10_000, 1e-4)
+    theirs = median_time(run)
+    states, _ = run()
+    mujoco_final = states[0, -1, 1:4]
+    reference = model.simulate(1.0, 0.01, rtol=1e-13, atol=1e-13).states[-1]
+    print(f"nmsgen, simulation loop in C:         {ours_c * 1e3:8.2f} ms")
+    print(f"nmsgen, CasADi virtual machine:       {ours_vm * 1e3:8.2f} ms")
+    print(f"MuJoCo rollout (C loop):              {theirs * 1e3:8.2f} ms")
+    print(f"ratio MuJoCo / nmsgen (C):            {theirs / ours_c:8.1f}x")
+    print(f"final angles, nmsgen vs MuJoCo:       {np.abs(final[:3] - mujoco_final).max():.1e} rad; "
+          f"both vs CVODES at 1e-13: {np.abs(final[:3] - reference[:3]).max():.1e} / "
+          f"{np.abs(mujoco_final - reference[:3]).max():.1e} rad")
+    return {"nmsgen_c_ms": ours_c * 1e3, "nmsgen_vm_ms": ours_vm * 1e3, "mujoco_rollout_ms": theirs * 1e3,
+            "ratio": theirs / ours_c, "difference_rad": float(np.abs(final[:3] - mujoco_final).max())}
+
+
+def section_batch() -> dict:
+    print("\n## 5. 1,000 batched 1-s simulations of the 3-link chain (random initial angles), both cores")
+    model = nmsgen.derive(nmsgen.parse_spec(pendulum_chain_spec(3))).compile(fold_parameters=True)
+    rng = np.random.default_rng(1)
+    starts = np.tile(model.initial_state, (1000, 1))
+    starts[:, :3] += rng.uniform(-0.3, 0.3, (1000, 3))
+    sample = list(range(0, 1000, 100))
+    reference = simulate_batch(model, 1.0, 0.01, starts[sample], rtol=1e-13, atol=1e-13).states[:, -1]
+    results = {}
+    print(f"{'method':<28} {'wall (s)':>9} {'max error at 1 s (rad)':>23}")
+    settings = [("rk4 dt=1e-3, C", dict(method="rk4", step=1e-3, c_code=True)),
+                ("rk4 dt=1e-4, C", dict(method="rk4", step=1e-4, c_code=True)),
+                ("cvodes rtol=atol=1e-8", dict(method="cvodes", rtol=1e-8, atol=1e-8))]
+    for name, options in settings:
+        simulate_batch(model, 1.0, 0.01, starts[:4], **options)  # warm: compile and cache the C code
+        start = time.perf_counter()
+        batch = simulate_batch(model, 1.0, 0.01, starts, threads=2, **options)
+        wall = time.perf_counter() - start
+        error = float(np.abs(batch.states[sample, -1, :3] - reference[:, :3]).max())
+        print(f"{name:<28} {wall:9.3f} {error:23.1e}")
+        results[name] = {"wall_s": wall, "max_error_rad": error}
+    _, _, _, run = mujoco_rollout(3, starts[:, :3], 10_000, 1e-4, runs=1000, threads=2)
+    wall = median_time(run, repeats=1)
+    print(f"{'MuJoCo rollout dt=1e-4, 2 threads':<28} {wall:9.3f}")
+    results["mujoco rollout dt=1e-4"] = {"wall_s": wall}
+    return results
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--links", default="2,4,6,8,10,12")
+    parser.add_argument("--pydy-timeout", type=float, default=600.0)
+    parser.add_argument("--skip-pydy", action="store_true")
+    args = parser.parse_args(argv)
+    links = [int(n) for n in args.links.split(",")]
+    started = time.perf_counter()
+    results = {}
+    with tempfile.TemporaryDirectory() as directory:
+        results["instructions"] = section_instructions(links)
+        results["evaluation"] = section_evaluation(directory)
+        results["single_simulation"] = section_single_simulation(directory)
+        results["batch"] = section_batch()
+        results["codegen"] = section_codegen(links, args.pydy_timeout, args.skip_pydy)
+    output = ROOT / "out" / "bench"
+    output.mkdir(parents=True, exist_ok=True)
+    (output / "results.json").write_text(json.dumps(results, indent=2))
+    print(f"\nwrote {output / 'results.json'} ({time.perf_counter() - started:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()
