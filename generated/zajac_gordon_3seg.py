@@ -38,12 +38,12 @@ def expressions(q, u, r, p):
     k10 = x4
     k16 = k1*k10
     k4 = x1
-    k8 = k4*p[2]
+    k8 = p[2]*k4
     x9 = k16*k8
     k11 = x5
     k17 = k1*k11
     k5 = x2
-    k9 = k5*p[2]
+    k9 = p[2]*k5
     x10 = k17*k9
     x11 = p[2]*x1
     x12 = p[7]*x4
@@ -79,7 +79,7 @@ def expressions(q, u, r, p):
     k30 = k3 + x10 + x9
     return {
         "mass_matrix": [[k29, k30], [k30, k3]],
-        "forcing": [r[0] - k25, -k21 + r[1]],
+        "forcing": [r[0] - k25, r[1] - k21],
         "points": [([p[0] + x13, p[1] + x16], [-x15*x6 - x17, x12*x6 + x18], [[-x16, -x15], [x13, x12]])],
         "kinetic_energy": (1/2)*p[9]*x6**2 + (1/2)*p[6]*((-x17 - x20*x6)**2 + (p[8]*x4*x6 + x18)**2) + (1/2)*p[5]*x7 + (1/2)*p[3]*(x1**2*x19 + x19*x2**2),
         "potential_energy": p[6]*p[10]*(p[1] + x14 + x20) + x8*(p[1] + p[4]*x2),

@@ -11,6 +11,29 @@ from dataclasses import dataclass
 import sympy
 
 
+class ModelSymbol(sympy.Symbol):
+    """A real SymPy symbol that prints as its own LaTeX form (``m_{\\mathrm{upper\\_arm}}``)
+    while its name stays the model's name (``upper_arm.mass``). Created uncached, so two models
+    may render the same name differently."""
+
+    def __new__(cls, name: str, latex: str) -> "ModelSymbol":
+        symbol = sympy.Symbol.__xnew__(cls, name, real=True)
+        symbol._latex_form = latex
+        return symbol
+
+    def __getnewargs_ex__(self):
+        return (self.name, self._latex_form), {}
+
+    def _latex(self, printer) -> str:
+        return self._latex_form
+
+
+def subscripted(letter: str, owner: str, extra: str = "") -> str:
+    """LaTeX ``letter_{owner}`` with the owner upright and underscores escaped."""
+    subscript = owner.replace("_", r"\_")
+    return rf"{letter}_{{\mathrm{{{subscript}}}{extra}}}"
+
+
 @dataclass(frozen=True)
 class Parameter:
     """One model parameter: its SymPy symbol, LaTeX form and default value (SI)."""
@@ -34,9 +57,8 @@ class ParameterTable:
         it belongs to, rendered as a subscript.
         """
         if name not in self._parameters:
-            subscript = owner.replace("_", r"\_")
-            latex = rf"{latex_letter}_{{\mathrm{{{subscript}}}}}" if owner else latex_letter
-            self._parameters[name] = Parameter(name, sympy.Symbol(name, real=True), latex, float(default))
+            latex = subscripted(latex_letter, owner) if owner else latex_letter
+            self._parameters[name] = Parameter(name, ModelSymbol(name, latex), latex, float(default))
         return self._parameters[name].symbol
 
     def parameters(self) -> tuple[Parameter, ...]:

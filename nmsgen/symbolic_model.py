@@ -9,7 +9,7 @@ the joint torques (N m) then the point forces' world components (N), parameters 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 from types import MappingProxyType
@@ -20,7 +20,7 @@ import sympy
 from . import kane, recursive
 from .conventions import FORCE_COMPONENTS, TORQUE_SUFFIX
 from .kinematics import Arm, Tree, WorldPoint, jacobian, position, velocity
-from .parameters import Parameter, ParameterTable
+from .parameters import ModelSymbol, Parameter, ParameterTable, subscripted
 from .spec import Position, Spec, load_spec
 
 if TYPE_CHECKING:
@@ -58,7 +58,6 @@ class SymbolicModel:
     evaluation: recursive.Program
     kinetic_energy: sympy.Expr
     potential_energy: sympy.Expr
-    latex_names: Mapping[sympy.Symbol, str] = field(repr=False)
 
     @property
     def name(self) -> str:
@@ -84,18 +83,13 @@ class SymbolicModel:
         return tuple(j.initial_angle for j in self.spec.joints) + (0.0,) * len(self.speeds)
 
     def latex(self, expression: sympy.Basic) -> str:
-        """LaTeX of any expression of this model, with the model's symbol names."""
-        return sympy.latex(expression, symbol_names=dict(self.latex_names))
+        """LaTeX of any expression of this model (its symbols print in their LaTeX forms)."""
+        return sympy.latex(expression)
 
     def equations_latex(self) -> str:
-        """``M(q) \\dot u = f(q, u)`` written out."""
-        accelerations = sympy.Matrix([sympy.Symbol(f"d{s.name}") for s in self.speeds])
-        names = dict(self.latex_names)
-        names.update({a: rf"\dot{{{names[s]}}}" for a, s in zip(accelerations, self.speeds)})
-        lhs = sympy.latex(self.mass_matrix, symbol_names=names)
-        acc = sympy.latex(accelerations, symbol_names=names)
-        rhs = sympy.latex(self.forcing, symbol_names=names)
-        return rf"{lhs} {acc} = {rhs}"
+        """``M(q) \\dot u = f(q, u, r)`` written out."""
+        accelerations = sympy.Matrix([ModelSymbol(f"d{s.name}", rf"\dot{{{sympy.latex(s)}}}") for s in self.speeds])
+        return rf"{sympy.latex(self.mass_matrix)} {sympy.latex(accelerations)} = {sympy.latex(self.forcing)}"
 
     def _repr_latex_(self) -> str:
         return f"$${self.equations_latex()}$$"
@@ -122,14 +116,9 @@ class _Derivation:
     def __init__(self, spec: Spec) -> None:
         self.spec = spec
         self.table = ParameterTable()
-        self.latex: dict[sympy.Symbol, str] = {}
         joints = spec.joints
-        self.q = tuple(sympy.Symbol(f"q_{j.name}", real=True) for j in joints)
-        self.u = tuple(sympy.Symbol(f"u_{j.name}", real=True) for j in joints)
-        for j, q, u in zip(joints, self.q, self.u):
-            sub = j.name.replace("_", r"\_")
-            self.latex[q] = rf"q_{{\mathrm{{{sub}}}}}"
-            self.latex[u] = rf"u_{{\mathrm{{{sub}}}}}"
+        self.q = tuple(ModelSymbol(f"q_{j.name}", subscripted("q", j.name)) for j in joints)
+        self.u = tuple(ModelSymbol(f"u_{j.name}", subscripted("u", j.name)) for j in joints)
         base = spec.base
         angle: dict[str, sympy.Expr] = {base.name: _exact_angle(base.angle)}
         ancestors: dict[str, tuple[int, ...]] = {base.name: ()}
@@ -144,9 +133,7 @@ class _Derivation:
     # -- parameters ----------------------------------------------------------------
 
     def parameter(self, owner: str, quantity: str, letter: str, default: float) -> sympy.Symbol:
-        symbol = self.table.symbol(f"{owner}.{quantity}", letter, owner, default)
-        self.latex[symbol] = next(p.latex for p in self.table.parameters() if p.symbol == symbol)
-        return symbol
+        return self.table.symbol(f"{owner}.{quantity}", letter, owner, default)
 
     def length(self, segment: str) -> sympy.Symbol:
         return self.parameter(segment, "length", "l", self.spec.segment(segment).length)
@@ -201,10 +188,7 @@ class _Derivation:
         spec = self.spec
         bodies = self.bodies()
         gravity = self.table.symbol("gravity", "g", "", spec.gravity)
-        self.latex[gravity] = "g"
-        torques = tuple(sympy.Symbol(f"{j.name}.{TORQUE_SUFFIX}", real=True) for j in spec.joints)
-        for j, tau in zip(spec.joints, torques):
-            self.latex[tau] = rf"\tau_{{\mathrm{{{j.name.replace('_', chr(92) + '_')}}}}}"
+        torques = tuple(ModelSymbol(f"{j.name}.{TORQUE_SUFFIX}", subscripted(r"\tau", j.name)) for j in spec.joints)
         point_frames = {
             p.name: self.world_point(p.segment, self.position(p.position, p.segment, p.name, "position"))
             for p in spec.points
@@ -212,10 +196,8 @@ class _Derivation:
         loads: list[kane.PointLoad] = []
         force_inputs: list[sympy.Symbol] = []
         for force in spec.forces:
-            fx, fy = (sympy.Symbol(f"{force.name}.{c}", real=True) for c in FORCE_COMPONENTS)
-            sub = force.name.replace("_", r"\_")
-            self.latex[fx] = rf"F_{{\mathrm{{{sub}}},x}}"
-            self.latex[fy] = rf"F_{{\mathrm{{{sub}}},y}}"
+            fx, fy = (ModelSymbol(f"{force.name}.{c}", subscripted("F", force.name, f",{c}"))
+                      for c in FORCE_COMPONENTS)
             force_inputs += [fx, fy]
             loads.append(kane.PointLoad(point_frames[force.point], fx, fy))
         tree = self.tree
@@ -255,7 +237,6 @@ class _Derivation:
             evaluation=evaluation,
             kinetic_energy=kinetic,
             potential_energy=potential,
-            latex_names=MappingProxyType(dict(self.latex)),
         )
 
 
