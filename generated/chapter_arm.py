@@ -2,8 +2,9 @@
 
 Do not edit: regenerate with `nmsgen generate`. Spec SHA-256: 2d6a4cdc0fa9be751b8701db85cf97c2e69a6a237491026f91c75f417e2a9fc6
 
-State x = [q; u]: joint angles q (rad) then their rates u (rad/s), in the order of COORDINATES.
-Inputs r (INPUTS): joint torques (N m), then point-force world components (N).
+State x = [q; u; z]: joint angles q (rad), their rates u (rad/s), in the order of COORDINATES,
+then the muscle states z (MUSCLE_STATES, SI units).
+Inputs r (INPUTS): joint torques (N m), point-force world components (N), then muscle inputs.
 Parameters p (PARAMETERS, SI units) default to PARAMETER_DEFAULTS.
 Conventions: nmsgen.conventions. Needs only casadi.
 """
@@ -17,13 +18,18 @@ PARAMETER_DEFAULTS = (0.45, 0.45, 2.0, 0.05, 2.0, 0.45, 0.05, 1.0, 9.81)
 INITIAL_STATE = (1.5707963267948966, 1.5707963267948966, 0.0, 0.0)
 JOINT_RANGES = ((0.6981317007977318, 4.71238898038469), (0.0, 2.6179938779914944))
 POINTS = ('hand',)
+MUSCLE_STATES = ()
+MUSCLES = {}
+#: Indices in x of the fascicle lengths of compliant-tendon muscles (solved for equilibrium).
+EQUILIBRIUM_STATES = ()
 
 
-def expressions(q, u, r, p):
+def expressions(q, u, z, r, p):
     """The derived expressions (SymPy common-subexpression output) for CasADi arguments.
 
     Returns the mass matrix M (nested lists), the forcing f (M u' = f), each named point's
-    position, velocity and 2 x n Jacobian, and the kinetic and potential energies.
+    position, velocity and 2 x n Jacobian, the kinetic and potential energies, the muscle
+    states' rates, each muscle's outputs and the tendon-equilibrium residuals (N).
     """
     x0 = (1/2)*p[2]
     x1 = (1/2)*p[4]
@@ -96,6 +102,9 @@ def expressions(q, u, r, p):
         "points": [([-p[0] - x19 + 0.45, x23], [x26, x29], [[x22, x21], [-x19, -x18]])],
         "kinetic_energy": (1/2)*p[7]*(x26**2 + x29**2) + x0*(x30*x7**2 + x30*x8**2) + x1*((x24 + (1/2)*x25)**2 + (-x27 - 1/2*x28)**2) + (1/24)*x12**2*x6 + (1/24)*x13*x4,
         "potential_energy": p[4]*p[8]*(-x20 - 1/2*x21) + p[8]*p[7]*x23 - 1/2*x14*x20,
+        "state_rates": [],
+        "muscles": {},
+        "equilibrium": [],
     }
 
 
@@ -123,10 +132,10 @@ def build_functions(parameter_values=None):
     With parameter_values=None the parameters are an input p of every function; with a sequence
     of numbers (in PARAMETERS order) they are folded into the expressions, and no function takes p.
     """
-    n, m = len(COORDINATES), len(INPUTS)
-    x = ca.SX.sym("x", 2 * n)
+    n, m, k = len(COORDINATES), len(INPUTS), len(MUSCLE_STATES)
+    x = ca.SX.sym("x", 2 * n + k)
     r = ca.SX.sym("r", m)
-    q, u = x[:n], x[n:]
+    q, u, z = x[:n], x[n:2 * n], x[2 * n:]
     if parameter_values is None:
         p = ca.SX.sym("p", len(PARAMETERS))
         parameter_args, parameter_names = [p], ["p"]
@@ -136,11 +145,12 @@ def build_functions(parameter_values=None):
             raise ValueError(f"expected {len(PARAMETERS)} parameter values, got {len(parameter_values)}")
         parameter_args, parameter_names = [], []
         values = [float(v) for v in parameter_values]
-    out = expressions([q[i] for i in range(n)], [u[i] for i in range(n)], [r[i] for i in range(m)], values)
+    out = expressions([q[i] for i in range(n)], [u[i] for i in range(n)], [z[i] for i in range(k)],
+                      [r[i] for i in range(m)], values)
     mass_matrix = ca.vertcat(*[ca.horzcat(*row) for row in out["mass_matrix"]]) if n else ca.SX(0, 0)
-    forcing = ca.vertcat(*out["forcing"])
+    forcing = ca.vertcat(*out["forcing"]) if n else ca.SX(0, 1)
     acceleration = ca.vertcat(*_solve_symmetric_positive_definite(out["mass_matrix"], out["forcing"]))
-    xdot = ca.vertcat(u, acceleration)
+    xdot = ca.vertcat(u, acceleration, *out["state_rates"])
 
     def function(name, inputs, input_names, outputs, output_names):
         return ca.Function(name, inputs + parameter_args, outputs, input_names + parameter_names, output_names)
@@ -153,6 +163,15 @@ def build_functions(parameter_values=None):
             "energy", [x], ["x"], [out["kinetic_energy"], out["potential_energy"]], ["kinetic", "potential"]
         ),
     }
+    for name, outputs in out["muscles"].items():
+        functions[f"muscle_{name}"] = function(
+            f"muscle_{name}", [x, r], ["x", "r"], list(outputs.values()),
+            [key.replace(".", "_") for key in outputs],
+        )
+    if EQUILIBRIUM_STATES:
+        functions["tendon_equilibrium"] = function(
+            "tendon_equilibrium", [x, r], ["x", "r"], [ca.vertcat(*out["equilibrium"])], ["residual"]
+        )
     for name, (position, velocity, jacobian) in zip(POINTS, out["points"]):
         functions[f"point_{name}"] = function(
             f"point_{name}", [x], ["x"],

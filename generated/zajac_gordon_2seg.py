@@ -2,8 +2,9 @@
 
 Do not edit: regenerate with `nmsgen generate`. Spec SHA-256: d8daa8faff0a251b140396db6c1b8b3739d9a9a1d2d2248c393b7f484a0166b9
 
-State x = [q; u]: joint angles q (rad) then their rates u (rad/s), in the order of COORDINATES.
-Inputs r (INPUTS): joint torques (N m), then point-force world components (N).
+State x = [q; u; z]: joint angles q (rad), their rates u (rad/s), in the order of COORDINATES,
+then the muscle states z (MUSCLE_STATES, SI units).
+Inputs r (INPUTS): joint torques (N m), point-force world components (N), then muscle inputs.
 Parameters p (PARAMETERS, SI units) default to PARAMETER_DEFAULTS.
 Conventions: nmsgen.conventions. Needs only casadi.
 """
@@ -17,13 +18,18 @@ PARAMETER_DEFAULTS = (0.05, 0.08, 67.97, 1.68, 0.971, 11.0, 9.81)
 INITIAL_STATE = (1.5707963267948966, 0.0)
 JOINT_RANGES = ((1.2217304763960306, 2.443460952792061),)
 POINTS = ('head',)
+MUSCLE_STATES = ()
+MUSCLES = {}
+#: Indices in x of the fascicle lengths of compliant-tendon muscles (solved for equilibrium).
+EQUILIBRIUM_STATES = ()
 
 
-def expressions(q, u, r, p):
+def expressions(q, u, z, r, p):
     """The derived expressions (SymPy common-subexpression output) for CasADi arguments.
 
     Returns the mass matrix M (nested lists), the forcing f (M u' = f), each named point's
-    position, velocity and 2 x n Jacobian, and the kinetic and potential energies.
+    position, velocity and 2 x n Jacobian, the kinetic and potential energies, the muscle
+    states' rates, each muscle's outputs and the tendon-equilibrium residuals (N).
     """
     x0 = p[4]**2
     x1 = ca.cos(q[0])
@@ -49,6 +55,9 @@ def expressions(q, u, r, p):
         "points": [([p[0] + x5, p[1] + x6], [-u[0]*x6, u[0]*x5], [[-x6], [x5]])],
         "kinetic_energy": (1/2)*p[5]*x3 + (1/2)*p[2]*(x1**2*x7 + x2**2*x7),
         "potential_energy": x4*(p[1] + p[4]*x2),
+        "state_rates": [],
+        "muscles": {},
+        "equilibrium": [],
     }
 
 
@@ -76,10 +85,10 @@ def build_functions(parameter_values=None):
     With parameter_values=None the parameters are an input p of every function; with a sequence
     of numbers (in PARAMETERS order) they are folded into the expressions, and no function takes p.
     """
-    n, m = len(COORDINATES), len(INPUTS)
-    x = ca.SX.sym("x", 2 * n)
+    n, m, k = len(COORDINATES), len(INPUTS), len(MUSCLE_STATES)
+    x = ca.SX.sym("x", 2 * n + k)
     r = ca.SX.sym("r", m)
-    q, u = x[:n], x[n:]
+    q, u, z = x[:n], x[n:2 * n], x[2 * n:]
     if parameter_values is None:
         p = ca.SX.sym("p", len(PARAMETERS))
         parameter_args, parameter_names = [p], ["p"]
@@ -89,11 +98,12 @@ def build_functions(parameter_values=None):
             raise ValueError(f"expected {len(PARAMETERS)} parameter values, got {len(parameter_values)}")
         parameter_args, parameter_names = [], []
         values = [float(v) for v in parameter_values]
-    out = expressions([q[i] for i in range(n)], [u[i] for i in range(n)], [r[i] for i in range(m)], values)
+    out = expressions([q[i] for i in range(n)], [u[i] for i in range(n)], [z[i] for i in range(k)],
+                      [r[i] for i in range(m)], values)
     mass_matrix = ca.vertcat(*[ca.horzcat(*row) for row in out["mass_matrix"]]) if n else ca.SX(0, 0)
-    forcing = ca.vertcat(*out["forcing"])
+    forcing = ca.vertcat(*out["forcing"]) if n else ca.SX(0, 1)
     acceleration = ca.vertcat(*_solve_symmetric_positive_definite(out["mass_matrix"], out["forcing"]))
-    xdot = ca.vertcat(u, acceleration)
+    xdot = ca.vertcat(u, acceleration, *out["state_rates"])
 
     def function(name, inputs, input_names, outputs, output_names):
         return ca.Function(name, inputs + parameter_args, outputs, input_names + parameter_names, output_names)
@@ -106,6 +116,15 @@ def build_functions(parameter_values=None):
             "energy", [x], ["x"], [out["kinetic_energy"], out["potential_energy"]], ["kinetic", "potential"]
         ),
     }
+    for name, outputs in out["muscles"].items():
+        functions[f"muscle_{name}"] = function(
+            f"muscle_{name}", [x, r], ["x", "r"], list(outputs.values()),
+            [key.replace(".", "_") for key in outputs],
+        )
+    if EQUILIBRIUM_STATES:
+        functions["tendon_equilibrium"] = function(
+            "tendon_equilibrium", [x, r], ["x", "r"], [ca.vertcat(*out["equilibrium"])], ["residual"]
+        )
     for name, (position, velocity, jacobian) in zip(POINTS, out["points"]):
         functions[f"point_{name}"] = function(
             f"point_{name}", [x], ["x"],

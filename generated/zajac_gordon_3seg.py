@@ -2,8 +2,9 @@
 
 Do not edit: regenerate with `nmsgen generate`. Spec SHA-256: f60d744fc225563fd950ccaff0c22c84aef61a59c8917c039659ccceb67b10de
 
-State x = [q; u]: joint angles q (rad) then their rates u (rad/s), in the order of COORDINATES.
-Inputs r (INPUTS): joint torques (N m), then point-force world components (N).
+State x = [q; u; z]: joint angles q (rad), their rates u (rad/s), in the order of COORDINATES,
+then the muscle states z (MUSCLE_STATES, SI units).
+Inputs r (INPUTS): joint torques (N m), point-force world components (N), then muscle inputs.
 Parameters p (PARAMETERS, SI units) default to PARAMETER_DEFAULTS.
 Conventions: nmsgen.conventions. Needs only casadi.
 """
@@ -17,13 +18,18 @@ PARAMETER_DEFAULTS = (0.05, 0.08, 0.43, 6.51, 0.244, 0.11, 61.46, 1.25, 0.618, 7
 INITIAL_STATE = (1.5707963267948966, 0.0, 0.0, 0.0)
 JOINT_RANGES = ((1.2217304763960306, 2.443460952792061), (-0.08726646259971647, 2.0943951023931953))
 POINTS = ('head',)
+MUSCLE_STATES = ()
+MUSCLES = {}
+#: Indices in x of the fascicle lengths of compliant-tendon muscles (solved for equilibrium).
+EQUILIBRIUM_STATES = ()
 
 
-def expressions(q, u, r, p):
+def expressions(q, u, z, r, p):
     """The derived expressions (SymPy common-subexpression output) for CasADi arguments.
 
     Returns the mass matrix M (nested lists), the forcing f (M u' = f), each named point's
-    position, velocity and 2 x n Jacobian, and the kinetic and potential energies.
+    position, velocity and 2 x n Jacobian, the kinetic and potential energies, the muscle
+    states' rates, each muscle's outputs and the tendon-equilibrium residuals (N).
     """
     x0 = p[4]**2
     x1 = ca.cos(q[0])
@@ -83,6 +89,9 @@ def expressions(q, u, r, p):
         "points": [([p[0] + x13, p[1] + x16], [-x15*x6 - x17, x12*x6 + x18], [[-x16, -x15], [x13, x12]])],
         "kinetic_energy": (1/2)*p[9]*x6**2 + (1/2)*p[6]*((-x17 - x20*x6)**2 + (p[8]*x4*x6 + x18)**2) + (1/2)*p[5]*x7 + (1/2)*p[3]*(x1**2*x19 + x19*x2**2),
         "potential_energy": p[6]*p[10]*(p[1] + x14 + x20) + x8*(p[1] + p[4]*x2),
+        "state_rates": [],
+        "muscles": {},
+        "equilibrium": [],
     }
 
 
@@ -110,10 +119,10 @@ def build_functions(parameter_values=None):
     With parameter_values=None the parameters are an input p of every function; with a sequence
     of numbers (in PARAMETERS order) they are folded into the expressions, and no function takes p.
     """
-    n, m = len(COORDINATES), len(INPUTS)
-    x = ca.SX.sym("x", 2 * n)
+    n, m, k = len(COORDINATES), len(INPUTS), len(MUSCLE_STATES)
+    x = ca.SX.sym("x", 2 * n + k)
     r = ca.SX.sym("r", m)
-    q, u = x[:n], x[n:]
+    q, u, z = x[:n], x[n:2 * n], x[2 * n:]
     if parameter_values is None:
         p = ca.SX.sym("p", len(PARAMETERS))
         parameter_args, parameter_names = [p], ["p"]
@@ -123,11 +132,12 @@ def build_functions(parameter_values=None):
             raise ValueError(f"expected {len(PARAMETERS)} parameter values, got {len(parameter_values)}")
         parameter_args, parameter_names = [], []
         values = [float(v) for v in parameter_values]
-    out = expressions([q[i] for i in range(n)], [u[i] for i in range(n)], [r[i] for i in range(m)], values)
+    out = expressions([q[i] for i in range(n)], [u[i] for i in range(n)], [z[i] for i in range(k)],
+                      [r[i] for i in range(m)], values)
     mass_matrix = ca.vertcat(*[ca.horzcat(*row) for row in out["mass_matrix"]]) if n else ca.SX(0, 0)
-    forcing = ca.vertcat(*out["forcing"])
+    forcing = ca.vertcat(*out["forcing"]) if n else ca.SX(0, 1)
     acceleration = ca.vertcat(*_solve_symmetric_positive_definite(out["mass_matrix"], out["forcing"]))
-    xdot = ca.vertcat(u, acceleration)
+    xdot = ca.vertcat(u, acceleration, *out["state_rates"])
 
     def function(name, inputs, input_names, outputs, output_names):
         return ca.Function(name, inputs + parameter_args, outputs, input_names + parameter_names, output_names)
@@ -140,6 +150,15 @@ def build_functions(parameter_values=None):
             "energy", [x], ["x"], [out["kinetic_energy"], out["potential_energy"]], ["kinetic", "potential"]
         ),
     }
+    for name, outputs in out["muscles"].items():
+        functions[f"muscle_{name}"] = function(
+            f"muscle_{name}", [x, r], ["x", "r"], list(outputs.values()),
+            [key.replace(".", "_") for key in outputs],
+        )
+    if EQUILIBRIUM_STATES:
+        functions["tendon_equilibrium"] = function(
+            "tendon_equilibrium", [x, r], ["x", "r"], [ca.vertcat(*out["equilibrium"])], ["residual"]
+        )
     for name, (position, velocity, jacobian) in zip(POINTS, out["points"]):
         functions[f"point_{name}"] = function(
             f"point_{name}", [x], ["x"],

@@ -41,6 +41,27 @@ class _CasadiPrinter(PythonCodePrinter):
     def _print_Pi(self, expr) -> str:  # noqa: N802
         return repr(float(sympy.pi))
 
+    def _print_Piecewise(self, expr: sympy.Piecewise) -> str:  # noqa: N802
+        *branches, (last, condition) = expr.args
+        if condition != sympy.true:
+            raise ValueError("a Piecewise without a final otherwise-branch cannot be generated")
+        result = self._print(last)
+        for value, condition in reversed(branches):
+            result = f"ca.if_else({self._print(condition)}, {self._print(value)}, {result})"
+        return result
+
+    def _print_Max(self, expr: sympy.Max) -> str:  # noqa: N802
+        return self._nested("ca.fmax", expr.args)
+
+    def _print_Min(self, expr: sympy.Min) -> str:  # noqa: N802
+        return self._nested("ca.fmin", expr.args)
+
+    def _nested(self, function: str, arguments) -> str:
+        result = self._print(arguments[0])
+        for argument in arguments[1:]:
+            result = f"{function}({result}, {self._print(argument)})"
+        return result
+
     def _print_Pow(self, expr: sympy.Pow, rational: bool = False) -> str:  # noqa: N802
         if expr.exp == sympy.S.Half:
             return f"ca.sqrt({self._print(expr.base)})"
@@ -88,6 +109,8 @@ def generate_module(model: SymbolicModel) -> str:
     for i, (q, u) in enumerate(zip(model.coordinates, model.speeds)):
         names[q] = f"q[{i}]"
         names[u] = f"u[{i}]"
+    for i, symbol in enumerate(model.muscle_states):
+        names[symbol] = f"z[{i}]"
     for i, symbol in enumerate(model.inputs):
         names[symbol] = f"r[{i}]"
     for i, parameter in enumerate(model.parameters):
@@ -95,22 +118,30 @@ def generate_module(model: SymbolicModel) -> str:
     n = len(model.coordinates)
     program = model.evaluation
     upper = [(i, j) for i in range(n) for j in range(i, n)]
-    outputs: list[sympy.Expr] = [expression for _, expression in program.assignments]
+    muscle_definitions = list(model.muscle_forces.items())
+    definitions_in = muscle_definitions + list(program.assignments)
+    outputs: list[sympy.Expr] = [expression for _, expression in definitions_in]
     outputs += [program.mass_matrix[i, j] for i, j in upper]
     outputs += list(program.forcing)
     for point in model.points.values():
         outputs += list(point.position) + list(point.velocity) + list(point.jacobian)
     outputs += [model.kinetic_energy, model.potential_energy]
+    outputs += list(model.muscle_state_rates)
+    muscles = list(model.muscles.values())
+    for muscle in muscles:
+        outputs += list(muscle.outputs.values())
+    residuals = [m.equilibrium_residual for m in muscles if m.equilibrium_residual is not None]
+    outputs += residuals
     replacements, reduced = sympy.cse(
         outputs, symbols=sympy.numbered_symbols("x"), optimizations=None, order="canonical"
     )
     definitions = dict(replacements)
-    definitions.update((symbol, reduced[k]) for k, (symbol, _) in enumerate(program.assignments))
+    definitions.update((symbol, reduced[k]) for k, (symbol, _) in enumerate(definitions_in))
     printer = _CasadiPrinter(names)
     body = "\n".join(
         f"    {symbol} = {printer.doprint(definitions[symbol])}" for symbol in _evaluation_order(definitions)
     ) or "    pass"
-    printed = [printer.doprint(e) for e in reduced[len(program.assignments):]]
+    printed = [printer.doprint(e) for e in reduced[len(definitions_in):]]
     cursor = 0
 
     def take(count: int) -> list[str]:
@@ -130,6 +161,16 @@ def generate_module(model: SymbolicModel) -> str:
         rows = ["[" + ", ".join(jacobian[k * n:(k + 1) * n]) + "]" for k in range(2)]
         point_outputs.append(f"([{', '.join(position)}], [{', '.join(velocity)}], [{', '.join(rows)}])")
     kinetic, potential = take(2)
+    state_rates = "[" + ", ".join(take(len(model.muscle_states))) + "]"
+    muscle_values = "{" + ", ".join(
+        f"{m.name!r}: {{" + ", ".join(f"{key!r}: {value}" for key, value in zip(m.outputs, take(len(m.outputs)))) + "}"
+        for m in muscles
+    ) + "}"
+    equilibrium = "[" + ", ".join(take(len(residuals))) + "]"
+    state_names = [s.name for s in model.muscle_states]
+    n_base = 2 * n
+    equilibrium_states = tuple(n_base + state_names.index(m.fascicle_length_state.name)
+                               for m in muscles if m.fascicle_length_state is not None)
     spec = model.spec
     template = string.Template((TEMPLATE_DIRECTORY / MODULE_TEMPLATE).read_text(encoding="utf-8"))
     return template.substitute(
@@ -151,6 +192,12 @@ def generate_module(model: SymbolicModel) -> str:
         point_outputs="[" + ", ".join(point_outputs) + "]",
         kinetic_energy=kinetic,
         potential_energy=potential,
+        muscle_states=repr(tuple(state_names)),
+        muscle_outputs=repr({m.name: tuple(m.outputs) for m in muscles}),
+        equilibrium_states=repr(equilibrium_states),
+        state_rates=state_rates,
+        muscle_values=muscle_values,
+        equilibrium=equilibrium,
     )
 
 

@@ -14,7 +14,7 @@ Units and signs: :mod:`nmsgen.conventions`.
 from __future__ import annotations
 
 import types
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Mapping, Sequence
 
@@ -38,6 +38,9 @@ class CompiledModel:
     points: tuple[str, ...]
     functions: Mapping[str, ca.Function]
     folded_parameters: tuple[float, ...] | None
+    muscle_states: tuple[str, ...] = ()
+    muscles: Mapping[str, tuple[str, ...]] = field(default_factory=lambda: MappingProxyType({}))
+    equilibrium_states: tuple[int, ...] = ()
 
     @classmethod
     def from_module(cls, module: types.ModuleType, fold_parameters: bool | Sequence[float] = False
@@ -63,6 +66,9 @@ class CompiledModel:
             points=tuple(module.POINTS),
             functions=MappingProxyType(dict(functions)),
             folded_parameters=folded,
+            muscle_states=tuple(module.MUSCLE_STATES),
+            muscles=MappingProxyType({k: tuple(v) for k, v in module.MUSCLES.items()}),
+            equilibrium_states=tuple(module.EQUILIBRIUM_STATES),
         )
 
     @classmethod
@@ -80,11 +86,12 @@ class CompiledModel:
 
     @property
     def n_states(self) -> int:
-        return 2 * len(self.coordinates)
+        return 2 * len(self.coordinates) + len(self.muscle_states)
 
     @property
     def state_names(self) -> tuple[str, ...]:
-        return tuple(f"{c}.angle" for c in self.coordinates) + tuple(f"{c}.speed" for c in self.coordinates)
+        return (tuple(f"{c}.angle" for c in self.coordinates) + tuple(f"{c}.speed" for c in self.coordinates)
+                + self.muscle_states)
 
     @property
     def takes_parameters(self) -> bool:
@@ -115,8 +122,10 @@ class CompiledModel:
         return self.inputs.index(name)
 
     def state_vector(self, angles: Mapping[str, float] | None = None,
-                     speeds: Mapping[str, float] | None = None) -> np.ndarray:
-        """The initial state with some joint angles (rad) and speeds (rad/s) replaced by name."""
+                     speeds: Mapping[str, float] | None = None,
+                     muscle_states: Mapping[str, float] | None = None) -> np.ndarray:
+        """The initial state with some joint angles (rad), speeds (rad/s) and muscle states
+        (by their names in ``muscle_states``, SI units) replaced."""
         state = np.array(self.initial_state, dtype=float)
         n = self.n_coordinates
         for offset, values in ((0, angles or {}), (n, speeds or {})):
@@ -124,6 +133,11 @@ class CompiledModel:
                 if name not in self.coordinates:
                     raise ModelError(f"model '{self.name}' has no joint '{name}'; joints: {', '.join(self.coordinates)}")
                 state[offset + self.coordinates.index(name)] = float(value)
+        for name, value in (muscle_states or {}).items():
+            if name not in self.muscle_states:
+                raise ModelError(f"model '{self.name}' has no muscle state '{name}'; "
+                                 f"muscle states: {', '.join(self.muscle_states) or 'none'}")
+            state[2 * n + self.muscle_states.index(name)] = float(value)
         return state
 
     # -- evaluation --------------------------------------------------------------------
@@ -163,6 +177,47 @@ class CompiledModel:
             raise ModelError(f"model '{self.name}' has no point '{name}'; points: {', '.join(self.points) or 'none'}")
         position, velocity, jacobian = self._call(f"point_{name}", x, parameters=parameters)
         return position.ravel(), velocity.ravel(), jacobian
+
+    def muscle(self, name: str, x, r=None, parameters=None) -> dict[str, float]:
+        """Outputs of muscle ``name`` at state ``x`` (SI units; see nmsgen.muscle.assembly)."""
+        if name not in self.muscles:
+            raise ModelError(f"model '{self.name}' has no muscle '{name}'; muscles: {', '.join(self.muscles) or 'none'}")
+        r = np.zeros(len(self.inputs)) if r is None else r
+        values = self._call(f"muscle_{name}", x, r, parameters=parameters)
+        return {key: float(np.asarray(v).item()) for key, v in zip(self.muscles[name], values)}
+
+    def tendon_equilibrium(self, x, r=None, parameters=None, tolerance: float = 1e-12) -> np.ndarray:
+        """``x`` with every compliant tendon's fascicle length solved for static equilibrium
+        (tendon force = fascicle force at zero fascicle velocity) and those velocities zeroed.
+
+        Newton's method (CasADi rootfinder) from the lengths in ``x``; a muscle without
+        equilibrium raises :class:`~nmsgen.errors.ModelError` naming it.
+        """
+        state = np.array(x, dtype=float)
+        indices = list(self.equilibrium_states)
+        if not indices:
+            return state
+        for index in indices:
+            state[index + 1] = 0.0  # the fascicle velocity follows its length in the state
+        r = np.zeros(len(self.inputs)) if r is None else np.asarray(r, float)
+        unknown = ca.MX.sym("lengths", len(indices))
+        fixed = ca.MX.sym("state", self.n_states)
+        full = ca.vertcat(*[unknown[indices.index(i)] if i in indices else fixed[i] for i in range(self.n_states)])
+        extra = [self.parameter_vector() if parameters is None else np.asarray(parameters, float)] \
+            if self.takes_parameters else []
+        residual = self.functions["tendon_equilibrium"](full, r, *extra)
+        scale = 1.0 / max(1.0, float(np.abs(np.asarray(self.functions["tendon_equilibrium"](state, r, *extra))).max()))
+        problem = ca.Function("equilibrium", [unknown, fixed], [residual * scale])
+        solver = ca.rootfinder("tendon_equilibrium", "newton", problem,
+                               {"abstol": tolerance, "max_iter": 100, "error_on_fail": False})
+        solved = state.copy()
+        solved[indices] = np.array(solver(state[indices], state)).ravel()
+        check = np.abs(np.asarray(self.functions["tendon_equilibrium"](solved, r, *extra))).ravel()
+        bad = [self.muscle_states[i - 2 * self.n_coordinates] for i, c in zip(indices, check)
+               if not np.isfinite(c) or c > 1e-6]
+        if bad:
+            raise ModelError(f"no tendon equilibrium found for {', '.join(bad)} at this state")
+        return solved
 
     def simulate(self, duration: float, output_step: float, **options):
         """Integrate; see :func:`nmsgen.simulate.simulate` for the options."""

@@ -15,6 +15,7 @@ from typing import Any, Literal
 
 from .conventions import STANDARD_GRAVITY
 from .errors import SpecError
+from .spec_muscles import Muscle, validate_muscle
 
 _IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -104,6 +105,7 @@ class Spec:
     point_masses: tuple[PointMass, ...]
     points: tuple[NamedPoint, ...]
     forces: tuple[PointForce, ...]
+    muscles: tuple[Muscle, ...] = ()
 
     @property
     def base(self) -> Segment:
@@ -248,7 +250,7 @@ class _Validator:
     # -- the document --------------------------------------------------------------
 
     def spec(self, data: dict) -> Spec:
-        self.table(data, "", {"model", "segments", "joints"}, {"point_masses", "points", "forces"})
+        self.table(data, "", {"model", "segments"}, {"joints", "point_masses", "points", "forces", "muscles"})
         model = self.table(data["model"], "model", {"name"}, {"description", "gravity", "source"})
         name = self.identifier(model["name"], "model.name")
         description = self.string(model.get("description", ""), "model.description")
@@ -287,7 +289,24 @@ class _Validator:
         forces = tuple(
             self.point_force(item, field, claim, point_names) for field, item in self.entries(data, "forces")
         )
-        return Spec(self.file, name, description, gravity, segments, joints, point_masses, points, forces)
+        parent = {j.child: j for j in joints}
+
+        def crossed(origin: str, insertion: str) -> tuple[str, ...]:
+            def chain(segment: str) -> list[str]:
+                names = []
+                while segment in parent:
+                    names.append(parent[segment].name)
+                    segment = parent[segment].parent
+                return names
+
+            a, b = chain(origin), chain(insertion)
+            return tuple(j.name for j in joints if (j.name in a) != (j.name in b))
+
+        muscles = tuple(
+            validate_muscle(self, item, field, claim, segment_names, crossed)
+            for field, item in self.entries(data, "muscles")
+        )
+        return Spec(self.file, name, description, gravity, segments, joints, point_masses, points, forces, muscles)
 
     def segment(self, item: Any, field: str, claim) -> Segment:
         field = self.labelled(item, field)

@@ -19,7 +19,9 @@ import sympy
 
 from . import kane, recursive
 from .conventions import FORCE_COMPONENTS, TORQUE_SUFFIX
+from .errors import ModelError
 from .kinematics import Arm, Tree, WorldPoint, jacobian, position, velocity
+from .muscle import assembly
 from .parameters import ModelSymbol, Parameter, ParameterTable, subscripted
 from .spec import Position, Spec, load_spec
 
@@ -44,6 +46,11 @@ class SymbolicModel:
     ``bodies`` are the moving rigid bodies and particles (mass, central inertia, centre of mass)
     the equations were assembled from. ``evaluation`` computes the same M and f recursively
     (:mod:`nmsgen.recursive`): it is what code generation emits.
+
+    Muscles (:mod:`nmsgen.muscle.assembly`) enter f as ``r(q) F`` with F a symbol per muscle
+    (``muscle_forces`` maps it to its expression), and may add states z (fascicle length and
+    velocity of a compliant tendon, activation dynamics) with rates ``muscle_state_rates``; the
+    full state is ``x = [q; u; z]``.
     """
 
     spec: Spec
@@ -58,6 +65,11 @@ class SymbolicModel:
     evaluation: recursive.Program
     kinetic_energy: sympy.Expr
     potential_energy: sympy.Expr
+    muscles: Mapping[str, assembly.MusculotendonModel]
+    muscle_forces: Mapping[sympy.Symbol, sympy.Expr]
+    muscle_states: tuple[sympy.Symbol, ...]
+    muscle_state_rates: sympy.ImmutableMatrix
+    muscle_state_initial: tuple[float, ...]
 
     @property
     def name(self) -> str:
@@ -79,8 +91,9 @@ class SymbolicModel:
         return {p.symbol: p.default for p in self.parameters}
 
     def initial_state(self) -> tuple[float, ...]:
-        """The spec's initial joint angles (rad) followed by zero speeds."""
-        return tuple(j.initial_angle for j in self.spec.joints) + (0.0,) * len(self.speeds)
+        """The spec's initial joint angles (rad), zero speeds, then the muscle states' initial values."""
+        return (tuple(j.initial_angle for j in self.spec.joints) + (0.0,) * len(self.speeds)
+                + self.muscle_state_initial)
 
     def latex(self, expression: sympy.Basic) -> str:
         """LaTeX of any expression of this model (its symbols print in their LaTeX forms)."""
@@ -129,6 +142,37 @@ class _Derivation:
             location = self.position(joint.location, joint.parent, joint.name, "location")
             self.joint_arms[joint.child] = self.joint_arms[joint.parent] + (location,)
         self.tree = Tree(angle, ancestors, self.u)
+
+    # -- the context muscles are built in (nmsgen.muscle.assembly.Context) ----------------
+
+    @property
+    def coordinates(self) -> tuple[sympy.Symbol, ...]:
+        return self.q
+
+    @property
+    def speeds(self) -> tuple[sympy.Symbol, ...]:
+        return self.u
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(j.name for j in self.spec.joints)
+
+    def symbol(self, name: str, letter: str, owner: str, extra: str = "") -> sympy.Symbol:
+        return ModelSymbol(name, subscripted(letter, owner, extra))
+
+    def via_point_position(self, segment: str, x: sympy.Expr, y: sympy.Expr) -> sympy.Matrix:
+        return position(self.tree, self.world_point(segment, Arm(segment, x, y)))
+
+    def joint_index(self, joint: str) -> int:
+        return self.spec.joints.index(next(j for j in self.spec.joints if j.name == joint))
+
+    def initial_angle(self, joint: str) -> float:
+        return self.spec.joints[self.joint_index(joint)].initial_angle
+
+    def at_initial_state(self, expression: sympy.Expr) -> float:
+        values = {p.symbol: p.default for p in self.table.parameters()}
+        values.update({q: j.initial_angle for q, j in zip(self.q, self.spec.joints)})
+        return float(expression.xreplace(values))
 
     # -- parameters ----------------------------------------------------------------
 
@@ -201,13 +245,27 @@ class _Derivation:
             force_inputs += [fx, fy]
             loads.append(kane.PointLoad(point_frames[force.point], fx, fy))
         tree = self.tree
+        muscles = {}
+        for muscle in spec.muscles:
+            try:
+                muscles[muscle.name] = assembly.build(muscle, self)
+            except (assembly.InitialStateError, KeyError) as error:
+                raise ModelError(f"{spec.file}: muscles ({muscle.name}): {error.args[0]}") from None
+        muscle_forces = {
+            ModelSymbol(f"{name}.force", subscripted("F", name)): model.force for name, model in muscles.items()
+        }
+        generalized = [
+            torque + sympy.Add(*(model.moment_arms[i] * symbol for symbol, model in zip(muscle_forces, muscles.values())))
+            for i, torque in enumerate(torques)
+        ]
+        muscle_inputs = tuple(symbol for model in muscles.values() for symbol in model.inputs)
         mass_matrix = kane.mass_matrix(tree, bodies)
-        forcing = kane.forcing(tree, bodies, gravity, tuple(loads), torques)
+        forcing = kane.forcing(tree, bodies, gravity, tuple(loads), tuple(generalized))
         links = tuple(
             recursive.SegmentLinks(j.child, j.parent, index, self.joint_arms[j.child][-1])
             for index, j in enumerate(spec.joints)
         )
-        evaluation = recursive.program(tree, links, bodies, tuple(loads), gravity, torques)
+        evaluation = recursive.program(tree, links, bodies, tuple(loads), gravity, tuple(generalized))
         points = {
             name: PointKinematics(
                 name,
@@ -228,7 +286,7 @@ class _Derivation:
             spec=spec,
             coordinates=self.q,
             speeds=self.u,
-            inputs=torques + tuple(force_inputs),
+            inputs=torques + tuple(force_inputs) + muscle_inputs,
             parameters=self.table.parameters(),
             mass_matrix=mass_matrix,
             forcing=forcing,
@@ -237,6 +295,11 @@ class _Derivation:
             evaluation=evaluation,
             kinetic_energy=kinetic,
             potential_energy=potential,
+            muscles=MappingProxyType(muscles),
+            muscle_forces=MappingProxyType(muscle_forces),
+            muscle_states=tuple(s for model in muscles.values() for s in model.states),
+            muscle_state_rates=sympy.ImmutableMatrix([r for model in muscles.values() for r in model.rates]),
+            muscle_state_initial=tuple(v for model in muscles.values() for v in model.initial),
         )
 
 

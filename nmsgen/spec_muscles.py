@@ -1,0 +1,310 @@
+"""The ``[[muscles]]`` tables of a spec: validated into immutable :class:`Muscle` records.
+
+Called by :mod:`nmsgen.spec` with its validator, so errors read the same way (file, field,
+problem). Units: SI (N, m, kg, s); normalised lengths are marked "in L0".
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal
+
+from .muscle.parameter_sets import DEFAULT_SET, FIBER_SETS
+
+#: The chapter's property sets (Brown & Loeb 2000, section 3.3) as component switches.
+PROPERTY_SETS: dict[str, dict[str, Any]] = {
+    "I": {"force_length": "frozen", "force_velocity": False, "passive": False, "passive_viscosity": False,
+          "tendon": "none"},
+    "II": {"force_length": "on", "force_velocity": False, "passive": True, "passive_viscosity": False,
+           "tendon": "none"},
+    "III": {"force_length": "on", "force_velocity": True, "passive": True, "passive_viscosity": True,
+            "tendon": "none"},
+    "IV": {"force_length": "on", "force_velocity": True, "passive": True, "passive_viscosity": True,
+           "tendon": "compliant"},
+    "FV-only": {"force_length": "frozen", "force_velocity": True, "passive": True, "passive_viscosity": True,
+                "tendon": "none"},
+}
+
+ACTIVATION_KINDS = ("constant", "input", "first_order", "virtual_muscle")
+
+
+@dataclass(frozen=True)
+class Activation:
+    """How a fiber population is activated (see :mod:`nmsgen.muscle.activation`)."""
+
+    kind: Literal["constant", "input", "first_order", "virtual_muscle"]
+    level: float = 0.0          # constant: the activation; input/first_order: initial value
+    rise_time: float = 0.030    # first_order (s)
+    fall_time: float = 0.150    # first_order (s)
+
+
+@dataclass(frozen=True)
+class FiberPopulation:
+    name: str
+    parameter_set: str
+    fraction: float
+    activation: Activation
+    overrides: tuple[tuple[str, float], ...]
+
+
+@dataclass(frozen=True)
+class ViaPoint:
+    segment: str
+    x: float
+    y: float
+
+
+@dataclass(frozen=True)
+class Muscle:
+    """One musculotendon unit.
+
+    Geometry is exactly one of: ``moment_arms`` (constant, m, per joint), ``polynomials``
+    (r(q) = Σ c_k q^k per joint, q in rad), ``path`` (via points; r = −∂L/∂q derived) or
+    ``prescribed`` (an ergometer: the path velocity is an input). Moment-arm sign: r > 0 when the
+    muscle shortens as the joint angle grows, so its tension drives the angle up.
+    """
+
+    name: str
+    origin: str | None
+    insertion: str | None
+    max_isometric_force: float       # F0 (N)
+    optimal_fascicle_length: float   # L0 (m)
+    max_fascicle_length: float       # Lmax (m), for the passive stretch element
+    force_length: Literal["on", "off", "frozen"]
+    force_velocity: bool
+    passive: bool
+    passive_viscosity: bool
+    tendon: Literal["none", "rigid", "compliant"]
+    tendon_length: float             # L0T (m): tendon length at which it carries F0
+    junction_mass: float             # kg, compliant tendon only
+    initial_fascicle_length: float | None   # in L0, at the spec's initial posture
+    path_length: float | None        # m, at the spec's initial posture
+    moment_arms: tuple[tuple[str, float], ...]
+    polynomials: tuple[tuple[str, tuple[float, ...]], ...]
+    path: tuple[ViaPoint, ...]
+    prescribed: bool
+    fibers: tuple[FiberPopulation, ...]
+    source: str
+
+    @property
+    def geometry(self) -> str:
+        if self.prescribed:
+            return "prescribed"
+        if self.path:
+            return "path"
+        return "polynomial" if self.polynomials else "constant"
+
+
+_MUSCLE_KEYS = {
+    "origin", "insertion", "max_isometric_force", "optimal_fascicle_length", "max_fascicle_length",
+    "properties", "force_length", "force_velocity", "passive", "passive_viscosity", "tendon", "tendon_length",
+    "junction_mass", "initial_fascicle_length", "path_length", "moment_arms", "moment_arm_polynomials", "path",
+    "prescribed", "activation", "parameter_set", "overrides", "fibers", "source",
+}
+
+
+def validate_muscle(v, item: Any, field: str, claim, segments: set[str], crossed) -> Muscle:
+    """Validate one ``[[muscles]]`` entry with the spec validator ``v``.
+
+    ``crossed(origin, insertion)`` returns the joints on the tree path between two segments.
+    """
+    field = v.labelled(item, field)
+    entry = v.table(item, field, {"name", "max_isometric_force", "optimal_fascicle_length", "max_fascicle_length"},
+                    _MUSCLE_KEYS)
+    name = v.identifier(entry["name"], f"{field}.name")
+    claim(name, f"{field}.name")
+    force = v.positive(entry["max_isometric_force"], f"{field}.max_isometric_force", "max isometric force F0")
+    optimal = v.positive(entry["optimal_fascicle_length"], f"{field}.optimal_fascicle_length", "optimal fascicle length L0")
+    maximal = v.positive(entry["max_fascicle_length"], f"{field}.max_fascicle_length", "max fascicle length Lmax")
+    if maximal < optimal:
+        raise v.fail(f"{field}.max_fascicle_length",
+                     f"Lmax ({maximal:g} m) must not be shorter than L0 ({optimal:g} m)")
+    switches = dict(PROPERTY_SETS["III"])
+    if "properties" in entry:
+        preset = v.string(entry["properties"], f"{field}.properties")
+        if preset not in PROPERTY_SETS:
+            raise v.fail(f"{field}.properties", f"unknown property set '{preset}'; choose from {', '.join(PROPERTY_SETS)}")
+        switches = dict(PROPERTY_SETS[preset])
+    if "force_length" in entry:
+        switches["force_length"] = v.string(entry["force_length"], f"{field}.force_length")
+        if switches["force_length"] not in ("on", "off", "frozen"):
+            raise v.fail(f"{field}.force_length", "must be \"on\", \"off\" or \"frozen\"")
+    for key in ("force_velocity", "passive", "passive_viscosity"):
+        if key in entry:
+            if not isinstance(entry[key], bool):
+                raise v.fail(f"{field}.{key}", "must be true or false")
+            switches[key] = entry[key]
+    if "tendon" in entry:
+        switches["tendon"] = v.string(entry["tendon"], f"{field}.tendon")
+        if switches["tendon"] not in ("none", "rigid", "compliant"):
+            raise v.fail(f"{field}.tendon", "must be \"none\", \"rigid\" or \"compliant\"")
+    tendon = switches["tendon"]
+    tendon_length = 0.0
+    if tendon == "none":
+        for key in ("tendon_length", "junction_mass"):
+            if key in entry:
+                raise v.fail(f"{field}.{key}", "a muscle without tendon has no tendon length or junction mass")
+    else:
+        if "tendon_length" not in entry:
+            raise v.fail(f"{field}.tendon_length", f"missing required field (tendon = \"{tendon}\")")
+        tendon_length = v.positive(entry["tendon_length"], f"{field}.tendon_length", "tendon length L0T")
+    junction_mass = 0.0
+    if tendon == "compliant":
+        if "junction_mass" not in entry:
+            raise v.fail(f"{field}.junction_mass", "missing required field (a compliant tendon needs the lumped "
+                                                   "fascicle-tendon junction mass for stability)")
+        junction_mass = v.positive(entry["junction_mass"], f"{field}.junction_mass", "junction mass")
+    elif "junction_mass" in entry:
+        raise v.fail(f"{field}.junction_mass", "only a compliant tendon has a junction mass")
+
+    geometry_keys = [k for k in ("moment_arms", "moment_arm_polynomials", "path", "prescribed") if k in entry]
+    if len(geometry_keys) != 1:
+        raise v.fail(field, "give exactly one geometry: moment_arms, moment_arm_polynomials, path or prescribed"
+                     + (f" (found {', '.join(geometry_keys)})" if geometry_keys else ""))
+    geometry = geometry_keys[0]
+    origin = insertion = None
+    moment_arms: tuple = ()
+    polynomials: tuple = ()
+    path: tuple = ()
+    prescribed = False
+    if geometry in ("moment_arms", "moment_arm_polynomials"):
+        for key in ("origin", "insertion"):
+            if key not in entry:
+                raise v.fail(f"{field}.{key}", "missing required field (the segments the muscle attaches to)")
+        origin = v.identifier(entry["origin"], f"{field}.origin")
+        insertion = v.identifier(entry["insertion"], f"{field}.insertion")
+        for key, value in (("origin", origin), ("insertion", insertion)):
+            if value not in segments:
+                raise v.fail(f"{field}.{key}", f"no segment named '{value}'")
+        joints = crossed(origin, insertion)
+        value = entry[geometry]
+        table = v.table(value, f"{field}.{geometry}", set(), set(value) if isinstance(value, dict) else set())
+        for joint in table:
+            if joint not in joints:
+                raise v.fail(f"{field}.{geometry}.{joint}",
+                             f"the muscle does not cross joint '{joint}': between '{origin}' and '{insertion}' "
+                             f"it crosses {', '.join(joints) or 'no joint'}")
+        if geometry == "moment_arms":
+            moment_arms = tuple((j, v.number(r, f"{field}.moment_arms.{j}")) for j, r in table.items())
+        else:
+            rows = []
+            for joint, coefficients in table.items():
+                if not isinstance(coefficients, list) or not coefficients:
+                    raise v.fail(f"{field}.moment_arm_polynomials.{joint}", "must be a non-empty list of coefficients")
+                rows.append((joint, tuple(v.number(c, f"{field}.moment_arm_polynomials.{joint}[{k}]")
+                                          for k, c in enumerate(coefficients))))
+            polynomials = tuple(rows)
+    elif geometry == "path":
+        points = entry["path"]
+        if not isinstance(points, list) or len(points) < 2:
+            raise v.fail(f"{field}.path", "must list at least two attachment points (origin ... insertion)")
+        via = []
+        for k, point in enumerate(points):
+            where = f"{field}.path[{k}]"
+            table = v.table(point, where, {"segment", "position"}, set())
+            segment = v.identifier(table["segment"], f"{where}.segment")
+            if segment not in segments:
+                raise v.fail(f"{where}.segment", f"no segment named '{segment}'")
+            x, y = v.pair(table["position"], f"{where}.position")
+            via.append(ViaPoint(segment, x, y))
+        path = tuple(via)
+        origin, insertion = via[0].segment, via[-1].segment
+    else:
+        if entry["prescribed"] is not True:
+            raise v.fail(f"{field}.prescribed", "must be true (or left out)")
+        prescribed = True
+    for key in ("origin", "insertion"):
+        if key in entry and geometry in ("path", "prescribed"):
+            raise v.fail(f"{field}.{key}", f"not used with {geometry} geometry")
+
+    if "initial_fascicle_length" in entry and "path_length" in entry:
+        raise v.fail(f"{field}.initial_fascicle_length", "give either initial_fascicle_length or path_length, not both")
+    initial_length = path_length = None
+    if geometry == "path":
+        for key in ("initial_fascicle_length", "path_length"):
+            if key in entry:
+                raise v.fail(f"{field}.{key}", "a via-point path has its own length; give the tendon_length instead")
+    else:
+        if "initial_fascicle_length" in entry:
+            initial_length = v.positive(entry["initial_fascicle_length"], f"{field}.initial_fascicle_length",
+                                        "initial fascicle length")
+        elif "path_length" in entry:
+            path_length = v.positive(entry["path_length"], f"{field}.path_length", "path length")
+        else:
+            raise v.fail(f"{field}.initial_fascicle_length",
+                         "missing: give initial_fascicle_length (in L0) or path_length (m) at the initial posture")
+    if switches["force_length"] == "frozen" and tendon == "compliant":
+        raise v.fail(f"{field}.force_length", "a frozen force-length needs a fixed fascicle length (no compliant tendon)")
+
+    default_set = v.string(entry.get("parameter_set", DEFAULT_SET), f"{field}.parameter_set")
+    if default_set not in FIBER_SETS:
+        raise v.fail(f"{field}.parameter_set", f"unknown parameter set '{default_set}'; choose from {', '.join(FIBER_SETS)}")
+    overrides = _overrides(v, entry.get("overrides", {}), f"{field}.overrides")
+    if "fibers" in entry:
+        if "activation" in entry:
+            raise v.fail(f"{field}.activation", "with [[muscles.fibers]], give each population its own activation")
+        fibers = _fibers(v, entry["fibers"], f"{field}.fibers", default_set, overrides)
+    else:
+        activation = _activation(v, entry.get("activation", 0.0), f"{field}.activation")
+        fibers = (FiberPopulation("fibers", default_set, 1.0, activation, overrides),)
+    return Muscle(
+        name, origin, insertion, force, optimal, maximal, switches["force_length"], switches["force_velocity"],
+        switches["passive"], switches["passive_viscosity"], tendon, tendon_length, junction_mass,
+        initial_length, path_length, moment_arms, polynomials, path, prescribed, fibers,
+        v.string(entry.get("source", ""), f"{field}.source"),
+    )
+
+
+def _overrides(v, value: Any, field: str) -> tuple[tuple[str, float], ...]:
+    table = v.table(value, field, set(), set(value) if isinstance(value, dict) else set())
+    known = set().union(*(s.keys() for s in FIBER_SETS.values()))
+    for key in table:
+        if key not in known:
+            raise v.fail(f"{field}.{key}", f"unknown muscle parameter; known: {', '.join(sorted(known))}")
+    return tuple(sorted((key, v.number(number, f"{field}.{key}")) for key, number in table.items()))
+
+
+def _activation(v, value: Any, field: str) -> Activation:
+    if not isinstance(value, dict):
+        level = v.number(value, field)
+        if not 0.0 <= level <= 1.0:
+            raise v.fail(field, f"activation must lie in [0, 1], got {level:g}")
+        return Activation("constant", level)
+    table = v.table(value, field, {"type"}, {"initial", "rise_time", "fall_time"})
+    kind = v.string(table["type"], f"{field}.type")
+    if kind not in ACTIVATION_KINDS[1:]:
+        raise v.fail(f"{field}.type", f"unknown activation type '{kind}'; choose from input, first_order, "
+                                      "virtual_muscle (or give a number for a constant activation)")
+    initial = v.number(table.get("initial", 0.0), f"{field}.initial")
+    if not 0.0 <= initial <= 1.0:
+        raise v.fail(f"{field}.initial", f"activation must lie in [0, 1], got {initial:g}")
+    for key in ("rise_time", "fall_time"):
+        if key in table and kind != "first_order":
+            raise v.fail(f"{field}.{key}", "only a first_order activation has rise and fall times")
+    rise = v.positive(table.get("rise_time", 0.030), f"{field}.rise_time", "rise time")
+    fall = v.positive(table.get("fall_time", 0.150), f"{field}.fall_time", "fall time")
+    return Activation(kind, initial, rise, fall)
+
+
+def _fibers(v, value: Any, field: str, default_set: str, overrides) -> tuple[FiberPopulation, ...]:
+    if not isinstance(value, list) or not value:
+        raise v.fail(field, "must be a non-empty array of tables ([[muscles.fibers]])")
+    populations, names = [], set()
+    for k, item in enumerate(value):
+        where = f"{field}[{k}]"
+        table = v.table(item, where, {"name", "fraction"}, {"parameter_set", "activation", "overrides"})
+        name = v.identifier(table["name"], f"{where}.name")
+        if name in names:
+            raise v.fail(f"{where}.name", f"fiber population '{name}' is listed twice")
+        names.add(name)
+        parameter_set = v.string(table.get("parameter_set", default_set), f"{where}.parameter_set")
+        if parameter_set not in FIBER_SETS:
+            raise v.fail(f"{where}.parameter_set", f"unknown parameter set '{parameter_set}'; choose from {', '.join(FIBER_SETS)}")
+        fraction = v.positive(table["fraction"], f"{where}.fraction", "PCSA fraction")
+        own = _overrides(v, table.get("overrides", {}), f"{where}.overrides")
+        merged = tuple(sorted(dict(overrides, **dict(own)).items()))
+        populations.append(FiberPopulation(name, parameter_set, fraction,
+                                           _activation(v, table.get("activation", 0.0), f"{where}.activation"), merged))
+    total = sum(p.fraction for p in populations)
+    if abs(total - 1.0) > 1e-9:
+        raise v.fail(field, f"the PCSA fractions must add up to 1, got {total:g}")
+    return tuple(populations)
