@@ -115,6 +115,8 @@ def generate_module(model: SymbolicModel) -> str:
         names[symbol] = f"r[{i}]"
     for i, parameter in enumerate(model.parameters):
         names[parameter.symbol] = f"p[{i}]"
+    for i, symbol in enumerate(model.muscle_forces):
+        names[symbol] = f"muscle_force_{i}"
     n = len(model.coordinates)
     program = model.evaluation
     upper = [(i, j) for i in range(n) for j in range(i, n)]
@@ -139,7 +141,7 @@ def generate_module(model: SymbolicModel) -> str:
     definitions.update((symbol, reduced[k]) for k, (symbol, _) in enumerate(definitions_in))
     printer = _CasadiPrinter(names)
     body = "\n".join(
-        f"    {symbol} = {printer.doprint(definitions[symbol])}" for symbol in _evaluation_order(definitions)
+        f"    {printer.doprint(symbol)} = {printer.doprint(definitions[symbol])}" for symbol in _evaluation_order(definitions)
     ) or "    pass"
     printed = [printer.doprint(e) for e in reduced[len(definitions_in):]]
     cursor = 0

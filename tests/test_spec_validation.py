@@ -130,3 +130,62 @@ def test_spec_text_is_never_evaluated():
     # A "number" that is an expression stays a string and is rejected, not evaluated.
     with pytest.raises(SpecError, match="must be a number"):
         nmsgen.parse_spec(replace('mass = 1.5', 'mass = "__import__(\'os\').getcwd()"'), "bad.toml")
+
+
+MUSCLE = GOOD + """
+[[muscles]]
+name = "flexor"
+origin = "base"
+insertion = "upper"
+max_isometric_force = 1000.0
+optimal_fascicle_length = 0.1
+max_fascicle_length = 0.13
+initial_fascicle_length = 0.9
+activation = 0.1
+moment_arms = { hip = 0.02 }
+"""
+
+
+def test_good_muscle_spec_parses():
+    spec = nmsgen.parse_spec(MUSCLE, "muscle.toml")
+    (muscle,) = spec.muscles
+    assert muscle.geometry == "constant" and muscle.moment_arms == (("hip", 0.02),)
+    assert muscle.fibers[0].parameter_set == "feline_slow"
+
+
+def replace_muscle(old: str, new: str) -> str:
+    assert old in MUSCLE, old
+    head, tail = MUSCLE.split("[[muscles]]")
+    return head + "[[muscles]]" + tail.replace(old, new, 1)
+
+
+BAD_MUSCLES = [
+    (replace_muscle("activation = 0.1", 'activation = 0.1\nparameter_set = "feline_medium"'),
+     "muscles[0] (flexor).parameter_set", "unknown parameter set 'feline_medium'"),
+    (replace_muscle("moment_arms = { hip = 0.02 }", "moment_arms = { hip = 0.02, knee = 0.01 }"),
+     "muscles[0] (flexor).moment_arms.knee", "does not cross joint 'knee'"),
+    (replace_muscle("max_isometric_force = 1000.0", "max_isometric_force = -1000.0"),
+     "muscles[0] (flexor).max_isometric_force", "must be positive"),
+    (replace_muscle("max_fascicle_length = 0.13", "max_fascicle_length = 0.08"),
+     "muscles[0] (flexor).max_fascicle_length", "must not be shorter than L0"),
+    (replace_muscle("activation = 0.1", "activation = 1.5"), "muscles[0] (flexor).activation", "in [0, 1]"),
+    (replace_muscle("activation = 0.1", 'activation = { type = "neural" }'), "muscles[0] (flexor).activation.type",
+     "unknown activation type"),
+    (replace_muscle("activation = 0.1", 'activation = 0.1\nproperties = "V"'), "muscles[0] (flexor).properties",
+     "unknown property set 'V'"),
+    (replace_muscle("activation = 0.1", 'activation = 0.1\nproperties = "IV"'), "muscles[0] (flexor).tendon_length",
+     "missing required field"),
+    (replace_muscle("activation = 0.1", "activation = 0.1\noverrides = { omgea = 1.0 }"),
+     "muscles[0] (flexor).overrides.omgea", "unknown muscle parameter"),
+    (replace_muscle("moment_arms = { hip = 0.02 }", ""), "muscles[0] (flexor)", "give exactly one geometry"),
+    (replace_muscle('insertion = "upper"', 'insertion = "wing"'), "muscles[0] (flexor).insertion", "no segment named"),
+    (replace_muscle("initial_fascicle_length = 0.9\n", ""), "muscles[0] (flexor).initial_fascicle_length", "missing"),
+]
+
+
+@pytest.mark.parametrize("text, field, problem", BAD_MUSCLES, ids=[b[1] for b in BAD_MUSCLES])
+def test_bad_muscle_spec_names_file_field_and_problem(text, field, problem):
+    with pytest.raises(SpecError) as caught:
+        nmsgen.parse_spec(text, "bad.toml")
+    assert caught.value.field == field
+    assert problem in caught.value.problem

@@ -25,7 +25,7 @@ from typing import Callable
 
 import sympy
 
-from .components import Parameters
+from .components import Parameters, nonnegative_power
 
 
 @dataclass(frozen=True)
@@ -72,7 +72,7 @@ def virtual_muscle(firing_rate: sympy.Expr, L: sympy.Expr, V: sympy.Expr, parame
         target = sympy.Piecewise((p["aS2"], f_eff > sympy.Rational(1, 10)), (p["aS1"], True))
         sag_rate = (target - sag_state) / p["TS"]
     exponent = p["nf0"] + p["nf1"] * (1 / length_lag - 1)
-    activation = 1 - sympy.exp(-((yield_state * sag_state * f_eff / (p["af"] * exponent)) ** exponent))
+    activation = 1 - sympy.exp(-nonnegative_power(yield_state * sag_state * f_eff / (p["af"] * exponent), exponent))
     rising = p["Tf1"] * L**2 + p["Tf2"] * firing_rate
     falling = (p["Tf3"] + p["Tf4"] * activation) / L
     time_constant = sympy.Piecewise((rising, f_int > f_eff), (falling, True))

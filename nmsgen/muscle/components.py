@@ -17,10 +17,19 @@ import sympy
 Parameters = Mapping[str, sympy.Expr | float]
 
 
+def nonnegative_power(base: sympy.Expr, exponent: sympy.Expr) -> sympy.Expr:
+    """``base ** exponent`` for base ≥ 0, written as exactly 0 at base = 0.
+
+    Mathematically the same; it keeps derivatives finite there when the exponent is a symbol
+    (∂(b^e)/∂e = ln(b) b^e is 0·∞ at b = 0 for automatic differentiation).
+    """
+    return sympy.Piecewise((0, sympy.Eq(base, 0)), (base**exponent, True))
+
+
 def active_force_length(L: sympy.Expr, parameters: Parameters) -> sympy.Expr:
     """FL(L) = exp(−|(L^β − 1)/ω|^ρ); FL(1) = 1, the peak."""
     beta, omega, rho = parameters["beta"], parameters["omega"], parameters["rho"]
-    return sympy.exp(-sympy.Abs((L**beta - 1) / omega) ** rho)
+    return sympy.exp(-nonnegative_power(sympy.Abs((L**beta - 1) / omega), rho))
 
 
 def force_velocity(V: sympy.Expr, L: sympy.Expr, parameters: Parameters) -> sympy.Expr:
