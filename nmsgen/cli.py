@@ -114,6 +114,10 @@ def _reproduce(args: argparse.Namespace) -> None:
         from .studies.zajac_gordon import reproduce
 
         report = reproduce(args.output)
+    elif args.study == "muscle":
+        from .studies.muscle import reproduce
+
+        report = reproduce(args.output)
     else:  # argparse restricts the choices
         raise NmsgenError(f"unknown study '{args.study}'")
     print(report.read_text(encoding="utf-8"))
@@ -151,7 +155,7 @@ def parser() -> argparse.ArgumentParser:
     simulate.set_defaults(run=_simulate)
 
     reproduce = commands.add_parser("reproduce", help="reproduce one of the chapter's studies")
-    reproduce.add_argument("study", choices=("zajac-gordon",))
+    reproduce.add_argument("study", choices=("zajac-gordon", "muscle"))
     reproduce.add_argument("-o", "--output", default="out", help="directory (default: out)")
     reproduce.set_defaults(run=_reproduce)
     return main
