@@ -7,6 +7,7 @@
    against MuJoCo's mj_forward.
 4. A 1-s simulation of the 3-link chain, RK4 at dt = 1e-4 in both engines, against MuJoCo.
 5. 1,000 batched 1-s simulations of the 3-link chain on both cores.
+6. The stiff compliant-tendon muscle (example B1): CVODES (BDF) steps and time against RK4.
 
 Timings are wall-clock medians of repeated runs on this machine; nothing here asserts a time.
 Results are printed and written to out/bench/results.json.
@@ -230,6 +231,52 @@ def section_batch() -> dict:
     return results
 
 
+def section_stiff_muscle() -> dict:
+    """The compliant tendon with its junction mass is stiff: CVODES (BDF) against fixed-step RK4."""
+    print("\n## 6. Stiff musculotendon: example B1 on the ergometer (0.5 s, compliant tendon + junction mass)")
+    from nmsgen.models import bundled_spec
+    from nmsgen.studies.muscle import ACTIVATION_ON, STRETCH_RATE
+
+    model = nmsgen.load(bundled_spec("ergometer")).compile(fold_parameters=True)
+    x0 = model.tendon_equilibrium(model.initial_state)
+    x = ca.SX.sym("x", model.n_states)
+    r = ca.SX.sym("r", len(model.inputs))
+    jacobian = ca.Function("J", [x, r], [ca.jacobian(model.functions["forward_dynamics"](x, r), x)])
+    speed = STRETCH_RATE * 0.038
+    active = model.input_vector({"compliant.path_velocity": speed, "rigid.path_velocity": speed,
+                                 "compliant.activation": 1.0, "rigid.activation": 1.0})
+    eigenvalues = np.linalg.eigvals(np.array(jacobian(x0, active)))
+    print(f"largest |eigenvalue| of the state Jacobian, activated: {np.abs(eigenvalues).max():.3g} 1/s")
+    inputs = {name: [(0.0, speed)] for name in ("compliant.path_velocity", "rigid.path_velocity")}
+    inputs.update({name: [(0.0, 0.0), (ACTIVATION_ON, 1.0)] for name in ("compliant.activation", "rigid.activation")})
+    reference = model.simulate(0.5, 0.01, x0=x0, inputs=inputs, rtol=1e-12, atol=1e-14).states[-1]
+    results = {"max_abs_eigenvalue": float(np.abs(eigenvalues).max())}
+    dae = {"x": x, "u": r, "ode": model.functions["forward_dynamics"](x, r)}
+    for tolerance in (1e-6, 1e-9):
+        steps = 0
+        start = time.perf_counter()
+        state = x0
+        for t0, t1, u in ((0.0, ACTIVATION_ON, 0.0), (ACTIVATION_ON, 0.5, 1.0)):
+            integrator = ca.integrator("b1", "cvodes", dae, t0, t1, {"abstol": tolerance * 1e-3, "reltol": tolerance})
+            state = np.array(integrator(x0=state, u=model.input_vector({
+                "compliant.path_velocity": speed, "rigid.path_velocity": speed,
+                "compliant.activation": u, "rigid.activation": u}))["xf"]).ravel()
+            steps += integrator.stats()["nsteps"]
+        wall = time.perf_counter() - start
+        error = float(np.abs(state[:3] - reference[:3]).max() / 0.038)
+        print(f"CVODES (BDF) rtol={tolerance:g}: {steps:6d} steps, {wall * 1e3:7.1f} ms, error {error:.1e} L0")
+        results[f"cvodes_{tolerance:g}"] = {"steps": int(steps), "wall_ms": wall * 1e3, "error_L0": error}
+    for step in (1e-4, 2e-5, 1e-5):
+        start = time.perf_counter()
+        final = model.simulate(0.5, 0.01, x0=x0, inputs=inputs, method="rk4", step=step).states[-1]
+        wall = time.perf_counter() - start
+        error = float(np.abs(final[:3] - reference[:3]).max() / 0.038)
+        print(f"RK4 dt={step:g}: {round(0.5 / step):6d} steps, {wall * 1e3:7.1f} ms, error {error:.1e} L0"
+              + ("  (unstable)" if not np.isfinite(error) or error > 0.1 else ""))
+        results[f"rk4_{step:g}"] = {"steps": round(0.5 / step), "wall_ms": wall * 1e3, "error_L0": error}
+    return results
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--links", default="2,4,6,8,10,12")
@@ -244,6 +291,7 @@ def main(argv=None) -> None:
         results["evaluation"] = section_evaluation(directory)
         results["single_simulation"] = section_single_simulation(directory)
         results["batch"] = section_batch()
+        results["stiff_muscle"] = section_stiff_muscle()
         results["codegen"] = section_codegen(links, args.pydy_timeout, args.skip_pydy)
     output = ROOT / "out" / "bench"
     output.mkdir(parents=True, exist_ok=True)

@@ -1,0 +1,175 @@
+"""Musculotendon assembly: property sets, fiber populations, activation dynamics, geometry, errors."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import nmsgen
+from nmsgen.errors import ModelError
+from nmsgen.muscle.parameter_sets import FIBER_SETS
+
+BASE = """
+[model]
+name = "unit"
+gravity = 0.0
+
+[[segments]]
+name = "bench"
+fixed = true
+length = 0.1
+
+[[segments]]
+name = "lever"
+length = 0.3
+mass = 1.0
+width = 0.02
+
+[[joints]]
+name = "pivot"
+parent = "bench"
+child = "lever"
+initial_angle_deg = 20
+
+[[muscles]]
+name = "m"
+origin = "bench"
+insertion = "lever"
+max_isometric_force = 100.0
+optimal_fascicle_length = 0.05
+max_fascicle_length = 0.065
+initial_fascicle_length = 0.9
+moment_arms = { pivot = 0.01 }
+"""
+
+
+def build(extra: str, base: str = BASE):
+    return nmsgen.derive(nmsgen.parse_spec(base + extra, "unit.toml")).compile()
+
+
+def state_at(model, angle, speed=0.0):
+    x = np.array(model.initial_state)
+    x[0], x[1] = angle, speed
+    return x
+
+
+def test_property_set_I_is_a_constant_force():
+    model = build('properties = "I"\nactivation = 0.5\n')
+    fl = math.exp(-abs((0.9 ** 2.3 - 1) / 1.26) ** 1.62)   # frozen at the initial 0.9 L0
+    for angle in (0.1, 0.35, 0.6):
+        for speed in (-2.0, 0.0, 3.0):
+            assert model.muscle("m", state_at(model, angle, speed))["force"] == pytest.approx(0.5 * 100.0 * fl, rel=1e-12)
+
+
+def test_property_set_II_ignores_velocity_and_III_does_not():
+    two = build('properties = "II"\nactivation = 0.5\n')
+    three = build('properties = "III"\nactivation = 0.5\n')
+    x_still, x_moving = state_at(two, 0.35), state_at(two, 0.35, 2.0)
+    assert two.muscle("m", x_still)["force"] == two.muscle("m", x_moving)["force"]
+    # A moving joint changes the fascicle velocity, and so the force, only where FV is on.
+    assert three.muscle("m", x_still)["force"] != three.muscle("m", x_moving)["force"]
+    assert three.muscle("m", x_moving)["fascicle_velocity"] == pytest.approx(-0.01 * 2.0)
+
+
+def test_fv_only_set_freezes_force_length_but_keeps_velocity():
+    model = build('properties = "FV-only"\nactivation = 0.5\n')
+    short, long = model.muscle("m", state_at(model, 0.6)), model.muscle("m", state_at(model, 0.1))
+    assert short["force_length"] == long["force_length"]
+    assert model.muscle("m", state_at(model, 0.35, 2.0))["force_velocity"] < 1.0
+
+
+def test_two_fiber_populations_add_by_pcsa_fraction():
+    fibers = """
+[[muscles.fibers]]
+name = "slow"
+parameter_set = "feline_slow"
+fraction = 0.6
+activation = 0.4
+
+[[muscles.fibers]]
+name = "fast"
+parameter_set = "feline_fast"
+fraction = 0.4
+activation = 0.9
+"""
+    model = build('properties = "III"\n' + fibers)
+    x = state_at(model, 0.35, 1.0)  # the joint turns towards the flexor: the fascicle shortens
+    out = model.muscle("m", x)
+    assert out["fascicle_velocity"] < 0
+    L = out["fascicle_length"] / 0.05
+    V = out["fascicle_velocity"] / 0.05
+    expected = 0.0
+    for name, fraction, activation in (("feline_slow", 0.6, 0.4), ("feline_fast", 0.4, 0.9)):
+        p = FIBER_SETS[name]
+        fl = math.exp(-abs((L ** p["beta"] - 1) / p["omega"]) ** p["rho"])
+        fv = (p["Vmax"] - V) / (p["Vmax"] + (p["cV0"] + p["cV1"] * L) * V)
+        compression = min(p["c2"] * (math.exp(p["k2"] * (L - p["Lr2"])) - 1), 0)
+        expected += fraction * activation * (fl * fv + compression)
+        assert out[f"force_length.{'slow' if 'slow' in name else 'fast'}"] == pytest.approx(fl, rel=1e-12)
+    p = FIBER_SETS["feline_slow"]
+    stretch = p["c1"] * p["k1"] * math.log(math.exp((L / 1.3 - p["Lr1"]) / p["k1"]) + 1) + p["eta"] * V
+    assert out["force"] == pytest.approx(100.0 * max(expected + stretch, 0), rel=1e-12)
+
+
+def test_first_order_activation_rises_and_falls_exponentially():
+    model = build('properties = "III"\nactivation = { type = "first_order", rise_time = 0.02, fall_time = 0.08 }\n')
+    schedule = {"m.excitation": [(0.0, 0.8), (0.1, 0.0)]}
+    trajectory = model.simulate(0.2, 0.01, inputs=schedule, rtol=1e-12, atol=1e-12)
+    index = model.state_names.index("m.activation")
+    for t, a in zip(trajectory.time, trajectory.states[:, index]):
+        if t <= 0.1:
+            expected = 0.8 * (1 - math.exp(-t / 0.02))
+        else:
+            expected = 0.8 * (1 - math.exp(-0.1 / 0.02)) * math.exp(-(t - 0.1) / 0.08)
+        assert a == pytest.approx(expected, abs=1e-8)
+
+
+def test_virtual_muscle_activation_reaches_its_steady_state():
+    isometric = BASE.split("[[segments]]\nname = \"lever\"")[0] + """
+[[muscles]]
+name = "m"
+prescribed = true
+max_isometric_force = 100.0
+optimal_fascicle_length = 0.05
+max_fascicle_length = 0.065
+initial_fascicle_length = 1.0
+properties = "III"
+parameter_set = "human_slow"
+activation = { type = "virtual_muscle" }
+"""
+    model = nmsgen.derive(nmsgen.parse_spec(isometric, "isometric.toml")).compile()
+    firing = 0.8  # in units of f0.5
+    trajectory = model.simulate(3.0, 0.5, inputs={"m.firing_rate": firing}, rtol=1e-10, atol=1e-12)
+    final = trajectory.states[-1]
+    names = model.state_names
+    assert final[names.index("m.f_eff")] == pytest.approx(firing, rel=1e-4)
+    assert final[names.index("m.L_eff")] == pytest.approx(1.0, abs=1e-3)  # the fascicle stays at L0
+    assert final[names.index("m.Y")] == pytest.approx(1.0, abs=1e-6)       # no movement: no yield
+    p = FIBER_SETS["human_slow"]
+    expected = 1 - math.exp(-(firing / (p["af"] * p["nf0"])) ** p["nf0"])  # n_f = nf0 at L_eff = 1
+    assert model.muscle("m", final, model.input_vector({"m.firing_rate": firing}))["activation"] == pytest.approx(
+        expected, rel=1e-3)
+
+
+def test_virtual_muscle_activation_needs_rise_and_fall_constants():
+    with pytest.raises(ModelError, match="Virtual Muscle activation needs Tf1"):
+        build('activation = { type = "virtual_muscle" }\n')
+
+
+def test_polynomial_moment_arm_and_its_path_length():
+    model = build('activation = 0.2\n', BASE.replace("moment_arms = { pivot = 0.01 }",
+                                                   "moment_arm_polynomials = { pivot = [0.01, 0.004, -0.002] }"))
+    for angle in (0.0, 0.3, 0.9):
+        out = model.muscle("m", state_at(model, angle))
+        assert out["moment_arm.pivot"] == pytest.approx(0.01 + 0.004 * angle - 0.002 * angle**2, rel=1e-12)
+    q0 = math.radians(20)
+    antiderivative = lambda q: 0.01 * q + 0.002 * q**2 - 0.002 * q**3 / 3
+    out = model.muscle("m", state_at(model, 0.9))
+    assert out["path_length"] == pytest.approx(0.9 * 0.05 - (antiderivative(0.9) - antiderivative(q0)), rel=1e-12)
+
+
+def test_compliant_tendon_without_equilibrium_is_a_clear_error():
+    with pytest.raises(ModelError, match=r"muscles \(m\): .*no fascicle force"):
+        build('properties = "IV"\ntendon_length = 0.1\njunction_mass = 0.01\nactivation = 0.0\n'
+              'passive = false\n')
