@@ -122,6 +122,25 @@ class Spec:
         return next((j for j in self.joints if j.child == segment), None)
 
 
+def with_muscle_properties(spec: Spec, preset: str) -> Spec:
+    """``spec`` with every muscle switched to the chapter's property set ``preset`` (I, II, III,
+    IV, FV-only); the muscles' tendons must already fit it (IV needs tendon values)."""
+    from dataclasses import replace
+
+    from .spec_muscles import PROPERTY_SETS
+
+    if preset not in PROPERTY_SETS:
+        raise SpecError(spec.file, "muscles", f"unknown property set '{preset}'; choose from {', '.join(PROPERTY_SETS)}")
+    switches = PROPERTY_SETS[preset]
+    muscles = []
+    for muscle in spec.muscles:
+        if (switches["tendon"] == "compliant") != (muscle.tendon == "compliant"):
+            raise SpecError(spec.file, f"muscles ({muscle.name})",
+                            f"property set {preset} needs tendon = \"{switches['tendon']}\", the spec has \"{muscle.tendon}\"")
+        muscles.append(replace(muscle, **{k: v for k, v in switches.items() if k != "tendon"}))
+    return replace(spec, muscles=tuple(muscles))
+
+
 # --------------------------------------------------------------------------- reading
 
 
