@@ -114,6 +114,10 @@ def _reproduce(args: argparse.Namespace) -> None:
         from .studies.zajac_gordon import reproduce
 
         report = reproduce(args.output)
+    elif args.study == "preflex":
+        from .studies.preflex_output import reproduce
+
+        report = reproduce(args.output)
     elif args.study == "muscle":
         from .studies.muscle import reproduce
 
@@ -155,7 +159,7 @@ def parser() -> argparse.ArgumentParser:
     simulate.set_defaults(run=_simulate)
 
     reproduce = commands.add_parser("reproduce", help="reproduce one of the chapter's studies")
-    reproduce.add_argument("study", choices=("zajac-gordon", "muscle"))
+    reproduce.add_argument("study", choices=("preflex", "zajac-gordon", "muscle"))
     reproduce.add_argument("-o", "--output", default="out", help="directory (default: out)")
     reproduce.set_defaults(run=_reproduce)
     return main

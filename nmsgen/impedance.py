@@ -43,13 +43,21 @@ from .errors import ModelError
 class Ellipse:
     """Of a 2×2 impedance matrix: semi-axes of its symmetric part (largest first, matrix
     units), orientation of the major axis (deg from +x), area (π a b), the antisymmetric part's
-    size |K12 − K21|/2, and whether the symmetric part is positive definite."""
+    size |K12 − K21|/2, whether the symmetric part is positive definite (``stable``), and whether
+    the matrix is zero (no impedance at all, e.g. no viscosity without force–velocity)."""
 
     axes: tuple[float, float]
     orientation_deg: float
     area: float
     antisymmetric: float
     stable: bool
+    zero: bool = False
+
+    def describe(self) -> str:
+        if self.zero:
+            return "zero"
+        text = f"{self.axes[0]:.0f}, {self.axes[1]:.0f}"
+        return text if self.stable else text + " (unstable)"
 
 
 def ellipse(matrix: np.ndarray) -> Ellipse:
@@ -59,10 +67,11 @@ def ellipse(matrix: np.ndarray) -> Ellipse:
     order = np.argsort(values)[::-1]
     values, vectors = values[order], vectors[:, order]
     angle = math.degrees(math.atan2(vectors[1, 0], vectors[0, 0])) % 180.0
-    stable = bool(values.min() > 0)
+    zero = bool(np.abs(matrix).max() < 1e-9)
+    stable = bool(values.min() > 0) and not zero
     return Ellipse((float(values[0]), float(values[1])), angle,
                    float(math.pi * values[0] * values[1]) if stable else float("nan"),
-                   float(abs(matrix[0, 1] - matrix[1, 0]) / 2), stable)
+                   float(abs(matrix[0, 1] - matrix[1, 0]) / 2), stable, zero)
 
 
 @dataclass(frozen=True)

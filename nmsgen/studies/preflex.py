@@ -89,7 +89,7 @@ class Variant:
     residual: dict[str, float] = field(default_factory=dict)
     parameters: dict[str, np.ndarray] = field(default_factory=dict)
     hand: dict[tuple[str, str], np.ndarray] = field(default_factory=dict)       # (pattern, direction) -> (T, 2)
-    angles: dict[tuple[str, str], np.ndarray] = field(default_factory=dict)
+    states: dict[tuple[str, str], np.ndarray] = field(default_factory=dict)   # (T, n_states)
     still: dict[str, float] = field(default_factory=dict)                       # pattern -> max deviation (m)
     impedance: dict[str, dict] = field(default_factory=dict)
 
@@ -209,7 +209,7 @@ def simulate_variant(variant: Variant) -> None:
             variant.still[pattern] = float(np.abs(hand - hand[0]).max())
         else:
             variant.hand[(pattern, direction)] = hand
-            variant.angles[(pattern, direction)] = states[:, :2]
+            variant.states[(pattern, direction)] = states
 
 
 def impedance_variant(variant: Variant) -> None:

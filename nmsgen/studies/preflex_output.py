@@ -1,0 +1,305 @@
+"""Figures, tables and the report of the preflex study (:mod:`nmsgen.studies.preflex`)."""
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..impedance import Ellipse
+from . import preflex
+from .preflex import CLAIMS, DIRECTIONS, EXTRA_SETS, PATTERNS, SETS, Variant
+
+COLOURS = {"horizontal": "tab:blue", "45 deg up": "tab:green", "45 deg down": "tab:red"}
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, directory: Path, stem: str) -> Path:
+    for suffix in ("png", "svg"):
+        fig.savefig(directory / f"{stem}.{suffix}", dpi=110)
+    return directory / f"{stem}.png"
+
+
+def figure_hand_paths(variants: dict[str, Variant], directory: Path) -> Path:
+    """Fig. 10.13A: hand every 10 ms, rows = property sets, columns = patterns."""
+    plt = _pyplot()
+    rows = SETS + EXTRA_SETS
+    fig, axes = plt.subplots(len(rows), len(PATTERNS), figsize=(13, 2.6 * len(rows)), sharex=True, sharey=True)
+    for i, s in enumerate(rows):
+        for j, p in enumerate(PATTERNS):
+            axis = axes[i, j]
+            for direction in DIRECTIONS:
+                hand = variants[s].hand[(p, direction)]
+                axis.plot(hand[:, 0], hand[:, 1], ".-", ms=4, lw=0.8, color=COLOURS[direction],
+                          label=direction if (i, j) == (0, 0) else None)
+            axis.plot(0.45, -0.45, "ko", ms=5)
+            axis.set_aspect("equal")
+            if i == 0:
+                axis.set_title(f"pattern {p}")
+            if j == 0:
+                axis.set_ylabel(f"set {s}\ny (m)")
+            if i == len(rows) - 1:
+                axis.set_xlabel("x (m)")
+    fig.legend(loc="upper right", fontsize=8, title="gun pointing")
+    fig.suptitle("Hand every 10 ms for 100 ms after the recoil (Fig. 10.13A); black dot: start")
+    fig.tight_layout(rect=(0, 0, 0.93, 0.97))
+    path = _save(fig, directory, "preflex_fig_10_13A_hand_paths")
+    plt.close(fig)
+    return path
+
+
+def _arm(model, state, parameters):
+    hand = model.point("hand", state, parameters)[0]
+    upper = math.pi + state[0]
+    elbow = np.array([0.45 * math.cos(upper), 0.45 * math.sin(upper)])
+    return np.array([[0.0, 0.0], elbow, hand])
+
+
+def figure_stick(variants: dict[str, Variant], directory: Path) -> Path:
+    """Fig. 10.13B: whole-arm stick figures for IV-A and IV-E, and the horizontal hand position."""
+    plt = _pyplot()
+    variant = variants["IV"]
+    fig, axes = plt.subplots(2, 4, figsize=(15, 7))
+    for row, pattern in enumerate(("A", "E")):
+        parameters = variant.parameters[pattern]
+        for col, direction in enumerate(DIRECTIONS):
+            axis = axes[row, col]
+            states = variant.states[(pattern, direction)]
+            for k, state in enumerate(states):
+                points = _arm(variant.model, state, parameters)
+                axis.plot(points[:, 0], points[:, 1], "-o", ms=2, lw=1, color=COLOURS[direction],
+                          alpha=0.25 + 0.75 * k / (len(states) - 1))
+            axis.set_aspect("equal")
+            axis.set_title(f"IV-{pattern}, gun {direction}", fontsize=9)
+        axis = axes[row, 3]
+        for p in ("A", "E"):
+            hand = variant.hand[(p, "horizontal")]
+            axis.plot(np.arange(len(hand)) * preflex.OUTPUT_STEP * 1e3, hand[:, 0], ".-", label=f"IV-{p}")
+        axis.set_xlabel("time (ms)")
+        axis.set_ylabel("hand x (m)")
+        axis.set_title("horizontal hand position, gun horizontal", fontsize=9)
+        axis.legend(fontsize=8)
+    fig.suptitle("Whole arm every 10 ms (Fig. 10.13B), darker = later")
+    fig.tight_layout()
+    path = _save(fig, directory, "preflex_fig_10_13B_stick_figures")
+    plt.close(fig)
+    return path
+
+
+def _draw_ellipse(axis, info: Ellipse, scale: float, colour: str, label: str | None) -> None:
+    if not info.stable:
+        return
+    angle = math.radians(info.orientation_deg)
+    t = np.linspace(0, 2 * math.pi, 100)
+    a, b = info.axes[0] * scale, info.axes[1] * scale
+    x = a * np.cos(t) * math.cos(angle) - b * np.sin(t) * math.sin(angle)
+    y = a * np.cos(t) * math.sin(angle) + b * np.sin(t) * math.cos(angle)
+    axis.plot(x, y, color=colour, label=label)
+
+
+def figure_ellipses(variants: dict[str, Variant], directory: Path) -> Path:
+    """Fig. 10.14: stiffness (force of a 1 cm displacement) and viscosity (force of a 10 cm/s
+    movement) ellipses at the 1:10 scaling; total stiffness, gravity term included."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(len(SETS), len(PATTERNS), figsize=(13, 10.5), sharex=True, sharey=True)
+    for i, s in enumerate(SETS):
+        for j, p in enumerate(PATTERNS):
+            axis = axes[i, j]
+            data = variants[s].impedance[p]
+            stiffness, viscosity = data["stiffness_ellipse"], data["viscosity_ellipse"]
+            _draw_ellipse(axis, stiffness, 0.01, "tab:purple", "stiffness (1 cm)" if (i, j) == (0, 0) else None)
+            _draw_ellipse(axis, viscosity, 0.10, "tab:orange", "viscosity (10 cm/s)" if (i, j) == (0, 0) else None)
+            notes = [f"{n} {'zero' if e.zero else 'unstable'}" for n, e in (("stiffness", stiffness),
+                                                                             ("viscosity", viscosity)) if not e.stable]
+            if notes:
+                axis.text(0.5, 0.08, ", ".join(notes), transform=axis.transAxes, ha="center", fontsize=7, color="k")
+            axis.set_aspect("equal")
+            if i == 0:
+                axis.set_title(f"pattern {p}")
+            if j == 0:
+                axis.set_ylabel(f"set {s}\nforce (N)")
+    fig.legend(loc="upper right", fontsize=8)
+    fig.suptitle("Endpoint impedance at the initial posture (Fig. 10.14), restoring force in N; "
+                 "stiffness includes the gravity term; no ellipse = zero, or not positive definite (unstable)")
+    fig.tight_layout(rect=(0, 0, 0.92, 0.96))
+    path = _save(fig, directory, "preflex_fig_10_14_impedance")
+    plt.close(fig)
+    return path
+
+
+def figure_operating_points(variants: dict[str, Variant], directory: Path) -> Path:
+    """Each muscle's fascicle lengths and velocities visited in III-E (gun horizontal), on the
+    FL and FV curves of the feline slow-twitch set."""
+    plt = _pyplot()
+    from ..muscle import components
+    from ..muscle.parameter_sets import FIBER_SETS
+
+    table = FIBER_SETS["feline_slow"]
+    variant = variants["III"]
+    states = variant.states[("E", "horizontal")]
+    parameters = variant.parameters["E"]
+    values = dict(zip(variant.model.parameters, parameters))
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4))
+    lengths = np.linspace(0.3, 1.6, 200)
+    left.plot(lengths, [float(components.active_force_length(L, table)) for L in lengths], "k", lw=1)
+    velocities = np.linspace(-4.0, 3.0, 300)
+    right.plot(velocities, [float(components.force_velocity(V, 0.9, table)) for V in velocities], "k", lw=1)
+    for muscle in preflex.FLEXORS + preflex.EXTENSORS:
+        L0 = values[f"{muscle}.optimal_fascicle_length"]
+        outputs = [variant.model.muscle(muscle, x, parameters=parameters) for x in states]
+        L = np.array([o["fascicle_length"] for o in outputs]) / L0
+        V = np.array([o["fascicle_velocity"] for o in outputs]) / L0
+        line, = left.plot(L, [o["force_length"] for o in outputs], ".", label=muscle)
+        right.plot(V, [o["force_velocity"] for o in outputs], ".", color=line.get_color())
+    left.set_xlabel("fascicle length (L0)")
+    left.set_ylabel("FL")
+    right.set_xlabel("fascicle velocity (L0/s)")
+    right.set_ylabel("FV (curve drawn at 0.9 L0)")
+    left.legend(fontsize=7)
+    fig.suptitle("Operating points every 10 ms, set III pattern E, gun horizontal")
+    fig.tight_layout()
+    path = _save(fig, directory, "preflex_operating_points")
+    plt.close(fig)
+    return path
+
+
+def _ellipse_row(info: Ellipse) -> dict:
+    return {"major": info.axes[0], "minor": info.axes[1], "orientation_deg": info.orientation_deg,
+            "area": None if math.isnan(info.area) else info.area, "antisymmetric": info.antisymmetric,
+            "stable": info.stable, "zero": info.zero}
+
+
+def write_tables(variants: dict[str, Variant], directory: Path) -> list[Path]:
+    trajectories = directory / "preflex_trajectories.csv"
+    with trajectories.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["set", "pattern", "gun", "time_s", "shoulder_rad", "elbow_rad", "hand_x_m", "hand_y_m"])
+        for s in SETS + EXTRA_SETS:
+            for (p, direction), hand in variants[s].hand.items():
+                states = variants[s].states[(p, direction)]
+                for k in range(len(hand)):
+                    writer.writerow([s, p, direction, f"{k * preflex.OUTPUT_STEP:.3f}", f"{states[k, 0]:.9f}",
+                                     f"{states[k, 1]:.9f}", f"{hand[k, 0]:.9f}", f"{hand[k, 1]:.9f}"])
+    impedance = directory / "preflex_impedance.csv"
+    records = []
+    with impedance.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        matrices = ("stiffness_measured", "stiffness_jacobian", "stiffness_jacobian_without_gravity",
+                    "viscosity_measured", "viscosity_jacobian_fit")
+        writer.writerow(["set", "pattern"] + [f"{m}_{ij}" for m in matrices for ij in ("11", "12", "21", "22")]
+                        + ["stiffness_fit_residual", "viscosity_fit_residual", "viscosity_jacobian_fit_residual",
+                           "stiffness_stable", "viscosity_stable"])
+        for s in SETS:
+            for p in PATTERNS:
+                data = variants[s].impedance[p]
+                row = [s, p]
+                record = {"set": s, "pattern": p}
+                for m in matrices:
+                    value = data[m].matrix if hasattr(data[m], "matrix") else data[m]
+                    row += [f"{v:.6g}" for v in np.ravel(value)]
+                    record[m] = np.asarray(value).tolist()
+                row += [f"{data['stiffness_measured'].residual:.3g}", f"{data['viscosity_measured'].residual:.3g}",
+                        f"{data['viscosity_fit_residual']:.3g}", data["stiffness_ellipse"].stable,
+                        data["viscosity_ellipse"].stable]
+                writer.writerow(row)
+                record.update({k: _ellipse_row(data[k]) for k in ("stiffness_ellipse", "stiffness_ellipse_without_gravity",
+                                                                   "viscosity_ellipse")})
+                records.append(record)
+    summary = directory / "preflex_results.json"
+    summary.write_text(json.dumps({
+        "patterns": {s: {p: {"activations": variants[s].activations[p], "a_min": variants[s].a_min[p],
+                             "activated_volume": preflex.volume(variants[s].activations[p], variants[s].model),
+                             "equilibrium_residual_Nm": variants[s].residual[p]} for p in PATTERNS}
+                     for s in SETS + EXTRA_SETS},
+        "hand_displacement_at_100ms_m": {s: {p: {k: preflex.displacement(variants[s], p, k) for k in DIRECTIONS}
+                                              for p in PATTERNS} for s in SETS + EXTRA_SETS},
+        "unperturbed_max_deviation_m": {s: variants[s].still for s in SETS + EXTRA_SETS},
+        "impedance": records,
+    }, indent=1))
+    return [trajectories, impedance, summary]
+
+
+def write_report(variants: dict[str, Variant], claims: dict[str, dict], timings: dict[str, float],
+                 figures: dict[str, Path], directory: Path) -> Path:
+    lines = ["# Preflexes: the perturbed arm (Brown & Loeb 2000, section 3)", "",
+             "Models: `preflex_arm.toml` (sets I, II, III, FV-only) and `preflex_arm_tendons.toml` (set IV); "
+             "each value's source is in the spec files. Recoil 2000 N for 10 ms at the hand; activations constant; "
+             "100 ms simulated (CVODES, rtol 1e-8).", "",
+             "## Activation patterns (computed by static equilibrium)", "",
+             "| set | a_min | A | B | C | D | E | volumes A..E (mono F0·L0) | max equilibrium residual (N m) |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for s in SETS + EXTRA_SETS:
+        v = variants[s]
+        cells = []
+        for p in PATTERNS:
+            active = {m.replace("_flexor", " fl").replace("_extensor", " ex").replace("biarticular", "bi")
+                      .replace("shoulder", "sh").replace("elbow", "el"): a for m, a in v.activations[p].items() if a > 1e-12}
+            cells.append(", ".join(f"{m} {a:.4f}" for m, a in active.items()))
+        volumes = ", ".join(f"{preflex.volume(v.activations[p], v.model):.3f}" for p in PATTERNS)
+        lines.append(f"| {s} | {v.a_min['A']:.4f} | " + " | ".join(cells) + f" | {volumes} | {max(v.residual.values()):.1e} |")
+    lines += ["", "C, D and E activate the same volume (the chapter's statement), as the table's volumes show.", "",
+              "## Claims of section 3.4", "", "| claim | measure | our numbers | reproduced |", "|---|---|---|---|"]
+    for key, (claim, measure) in CLAIMS.items():
+        result = claims[key]
+        lines.append(f"| {claim} | {measure} | {result['numbers']} | {'yes' if result['holds'] else '**no**'} |")
+    lines += ["", "Unreproduced claims are reported as they are; no parameter was tuned to make a claim hold.", "",
+              "## Hand displacement at 100 ms (cm): gun horizontal / 45° up / 45° down", "",
+              "| set | " + " | ".join(PATTERNS) + " |", "|---|" + "---|" * len(PATTERNS)]
+    for s in SETS + EXTRA_SETS:
+        cells = ["/".join(f"{100 * preflex.displacement(variants[s], p, k):.1f}" for k in DIRECTIONS) for p in PATTERNS]
+        lines.append(f"| {s} | " + " | ".join(cells) + " |")
+    lines += ["", "## Impedance at the initial posture", "",
+              "Stiffness K (N/m) from 1 cm displacements in 24 directions and exactly from the Jacobian (gravity "
+              "term included; the table also gives the muscles' part without it); viscosity B (N s/m) from 10 cm/s "
+              "movements in 24 directions and from the per-direction one-sided Jacobian (ellipse fit residual given). "
+              "With tendons (IV) the measurement is quasi-static: fascicles in equilibrium with their tendons "
+              "(see `nmsgen/impedance.py`). Axes are the symmetric part's eigenvalues; 'unstable' = not positive definite; "
+              "'zero' = no impedance at all (no velocity dependence in sets I and II; no muscle stiffness in set I).", "",
+              "| set-pattern | K axes (measured fit) | K axes (Jacobian) | K axes w/o gravity | K antisym. | "
+              "B axes (measured fit) | B axes (Jacobian fit, residual) |", "|---|---|---|---|---|---|---|"]
+
+    def axes(info: Ellipse) -> str:
+        return info.describe()
+
+    from ..impedance import ellipse
+
+    for s in SETS:
+        for p in PATTERNS:
+            d = variants[s].impedance[p]
+            lines.append(f"| {s}-{p} | {axes(ellipse(d['stiffness_measured'].matrix))} | {axes(d['stiffness_ellipse'])} | "
+                         f"{axes(d['stiffness_ellipse_without_gravity'])} | {d['stiffness_ellipse'].antisymmetric:.0f} | "
+                         f"{axes(ellipse(d['viscosity_measured'].matrix))} | {axes(d['viscosity_ellipse'])}, "
+                         f"{d['viscosity_fit_residual']:.2f} |")
+    lines += ["", "## Figures", ""] + [f"![{name}]({path.name})" for name, path in figures.items()]
+    lines += ["", "## Run time", "", ", ".join(f"{k.replace('_', ' ')} {v:.1f} s" for k, v in timings.items()), ""]
+    report = directory / "preflex.md"
+    report.write_text("\n".join(lines), encoding="utf-8")
+    return report
+
+
+def reproduce(directory: str | Path) -> Path:
+    """Run the study and write the report, figures (PNG and SVG) and tables into ``directory``."""
+    import time
+
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    variants, timings = preflex.run()
+    claims = preflex.evaluate_claims(variants)
+    preflex._progress("  writing figures and tables")
+    figures = {"Fig. 10.13A": figure_hand_paths(variants, directory), "Fig. 10.13B": figure_stick(variants, directory),
+               "Fig. 10.14": figure_ellipses(variants, directory),
+               "operating points": figure_operating_points(variants, directory)}
+    write_tables(variants, directory)
+    timings["total"] = time.perf_counter() - start
+    return write_report(variants, claims, timings, figures, directory)
