@@ -6,7 +6,7 @@ INSTALLED := $(VENV)/.installed
 BENCH_INSTALLED := $(VENV)/.bench-installed
 MODELS := $(wildcard nmsgen/models/*.toml)
 
-.PHONY: demo test crosscheck bench generate clean
+.PHONY: demo reproduce test crosscheck bench generate clean
 
 $(INSTALLED): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -18,9 +18,15 @@ $(BENCH_INSTALLED): $(INSTALLED)
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
 	touch $@
 
-## demo: reproduce the chapter's example A1 (Zajac & Gordon) into out/zajac-gordon
+## demo: the main job, the chapter's preflex study, into out/preflex
 demo: $(INSTALLED)
+	$(BIN)/nmsgen reproduce preflex -o out/preflex
+
+## reproduce: all of the chapter's studies into out/
+reproduce: $(INSTALLED)
+	$(BIN)/nmsgen reproduce preflex -o out/preflex
 	$(BIN)/nmsgen reproduce zajac-gordon -o out/zajac-gordon
+	$(BIN)/nmsgen reproduce muscle -o out/muscle
 
 ## test: the fast test suite (pytest; cross-engine checks excluded)
 test: $(INSTALLED)

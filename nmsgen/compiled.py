@@ -24,9 +24,12 @@ import numpy as np
 from .errors import ModelError
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class CompiledModel:
-    """CasADi functions of one model with the names and defaults needed to call them."""
+    """CasADi functions of one model with the names and defaults needed to call them.
+
+    Compared and hashed by identity, so that derived functions (simulations) can be cached per model.
+    """
 
     name: str
     coordinates: tuple[str, ...]

@@ -14,6 +14,7 @@ that function mapped over the batch on ``threads`` threads.
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 from typing import Mapping, Sequence, Union
 
@@ -26,6 +27,10 @@ from .errors import ModelError
 Schedule = Mapping[str, Union[float, Sequence[tuple[float, float]]]]
 
 _TIME_TOLERANCE = 1e-12
+
+#: Simulation functions already built, per model: building CVODES or RK4 loops costs
+#: milliseconds, calling them again costs only the integration.
+_CACHE: "weakref.WeakKeyDictionary[CompiledModel, dict]" = weakref.WeakKeyDictionary()
 
 
 @dataclass(frozen=True)
@@ -274,13 +279,22 @@ def simulate_batch(model: CompiledModel, duration: float, output_step: float, x0
     if states0.shape[1] != model.n_states:
         raise ModelError(f"initial states need {model.n_states} columns, got {states0.shape[1]}")
     input_blocks = [_input_matrix(model, s, grid) for s in repeat(schedules)]
-    function = simulation_function(model, grid, breaks, method, rtol, atol, step)
-    if c_code:
-        if method != "rk4":
-            raise ModelError("c_code needs method='rk4' (CasADi cannot generate C for CVODES)")
-        from .ccode import build_library
+    if c_code and method != "rk4":
+        raise ModelError("c_code needs method='rk4' (CasADi cannot generate C for CVODES)")
+    cache = _CACHE.setdefault(model, {})
+    key = (tuple(grid.tolist()), tuple(sorted(breaks)), method, rtol, atol, step, c_code)
+    if key not in cache:
+        function = simulation_function(model, grid, breaks, method, rtol, atol, step)
+        if c_code:
+            from .ccode import build_library
 
-        function = build_library({"simulation": function}, f"nmsgen_simulation_{model.name}")["simulation"]
+            function = build_library({"simulation": function}, f"nmsgen_simulation_{model.name}")["simulation"]
+        cache[key] = {1: function}
+    functions = cache[key]
+    mapped_key = (size, max(1, threads))
+    if size > 1 and mapped_key not in functions:
+        functions[mapped_key] = functions[1].map(size, "thread", max(1, threads))
+    mapped = functions[1] if size == 1 else functions[mapped_key]
     arguments = [states0.T, np.hstack(input_blocks)]
     parameter_matrix = None
     if model.takes_parameters:
@@ -292,7 +306,6 @@ def simulate_batch(model: CompiledModel, duration: float, output_step: float, x0
         arguments.append(parameter_matrix.T)
     elif parameters is not None:
         raise ModelError("this build folded its parameters; compile without folding to vary them")
-    mapped = function if size == 1 else function.map(size, "thread", max(1, threads))
     result = np.array(mapped(*arguments))
     states = result.reshape(model.n_states, size, len(grid)).transpose(1, 2, 0)[:, columns, :]
     return BatchTrajectory(model, outputs, states, parameter_matrix)

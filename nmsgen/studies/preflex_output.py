@@ -287,19 +287,23 @@ def write_report(variants: dict[str, Variant], claims: dict[str, dict], timings:
     return report
 
 
-def reproduce(directory: str | Path) -> Path:
-    """Run the study and write the report, figures (PNG and SVG) and tables into ``directory``."""
-    import time
-
-    directory = Path(directory)
+def write_all(variants: dict[str, Variant], timings: dict[str, float], directory: Path) -> Path:
+    """Figures (PNG and SVG), tables (CSV, JSON) and the report of finished study results."""
     directory.mkdir(parents=True, exist_ok=True)
-    start = time.perf_counter()
-    variants, timings = preflex.run()
     claims = preflex.evaluate_claims(variants)
     preflex._progress("  writing figures and tables")
     figures = {"Fig. 10.13A": figure_hand_paths(variants, directory), "Fig. 10.13B": figure_stick(variants, directory),
                "Fig. 10.14": figure_ellipses(variants, directory),
                "operating points": figure_operating_points(variants, directory)}
     write_tables(variants, directory)
-    timings["total"] = time.perf_counter() - start
     return write_report(variants, claims, timings, figures, directory)
+
+
+def reproduce(directory: str | Path) -> Path:
+    """Run the study and write the report, figures and tables into ``directory``."""
+    import time
+
+    start = time.perf_counter()
+    variants, timings = preflex.run()
+    timings["total"] = time.perf_counter() - start
+    return write_all(variants, timings, Path(directory))
