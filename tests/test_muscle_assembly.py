@@ -173,3 +173,16 @@ def test_compliant_tendon_without_equilibrium_is_a_clear_error():
     with pytest.raises(ModelError, match=r"muscles \(m\): .*no fascicle force"):
         build('properties = "IV"\ntendon_length = 0.1\njunction_mass = 0.01\nactivation = 0.0\n'
               'passive = false\n')
+
+
+def test_tendon_equilibrium_that_does_not_exist_names_the_muscle():
+    model = build('properties = "IV"\ntendon_length = 0.1\njunction_mass = 0.01\nactivation = 0.3\npassive = false\n')
+    x = model.tendon_equilibrium(model.initial_state)
+    assert model.muscle("m", x)["force"] > 0
+    # Turn the joint until the whole path (0.09 m) is shorter than the tendon's 0.1 m: the
+    # tendon's force can only balance the fascicle's at a negative fascicle length.
+    short = np.array(model.initial_state)
+    short[0] += (model.muscle("m", x)["path_length"] - 0.09) / 0.01
+    assert model.muscle("m", short)["path_length"] == pytest.approx(0.09)
+    with pytest.raises(ModelError, match="no tendon equilibrium found for m.fascicle_length"):
+        model.tendon_equilibrium(short)

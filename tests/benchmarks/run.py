@@ -8,6 +8,9 @@
 4. A 1-s simulation of the 3-link chain, RK4 at dt = 1e-4 in both engines, against MuJoCo.
 5. 1,000 batched 1-s simulations of the 3-link chain on both cores.
 6. The stiff compliant-tendon muscle (example B1): CVODES (BDF) steps and time against RK4.
+7. The preflex study: cold (with derivation and compilation) and warm, and the same arm with
+   OpenSim's Millard2012EquilibriumMuscle in a subprocess (``$NMSGEN_OPENSIM_PYTHON``: OpenSim
+   4.6 bundles CasADi 3.7 and cannot share a process with casadi 3.8).
 
 Timings are wall-clock medians of repeated runs on this machine; nothing here asserts a time.
 Results are printed and written to out/bench/results.json.
@@ -18,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -277,6 +281,73 @@ def section_stiff_muscle() -> dict:
     return results
 
 
+def _preflex_batches(variants) -> list:
+    from nmsgen.studies import preflex
+
+    batches = []
+    for name in preflex.SETS:
+        variant = variants[name]
+        schedules, parameters = [], []
+        for pattern in preflex.PATTERNS:
+            for cx, cy in preflex.DIRECTIONS.values():
+                schedules.append({"recoil.x": [(0.0, 2000.0 * cx), (0.01, 0.0)],
+                                  "recoil.y": [(0.0, 2000.0 * cy), (0.01, 0.0)]})
+                parameters.append(variant.parameters[pattern])
+        batches.append((variant.model, schedules, parameters))
+    return batches
+
+
+def section_preflex(opensim_python: str | None) -> dict:
+    """The whole preflex study cold, the 60 perturbed simulations warm, and OpenSim's same arm."""
+    from nmsgen.studies import preflex
+
+    print("\n## 7. The preflex study (section 3 of the chapter)")
+    start = time.perf_counter()
+    variants, timings = preflex.run()
+    cold = time.perf_counter() - start
+    print(f"cold, whole study (derive + compile 5 models, patterns, 100 simulations, 20 impedances): {cold:.1f} s "
+          f"({', '.join(f'{k} {v:.1f} s' for k, v in timings.items())})")
+    results = {"cold_s": cold, "cold_parts_s": timings}
+    batches = _preflex_batches(variants)
+    for tolerance in (1e-8, 1e-6):
+        def all_sixty():
+            for model, schedules, parameters in batches:
+                simulate_batch(model, 0.1, 0.01, None, schedules, parameters, rtol=tolerance, atol=tolerance * 1e-2)
+        all_sixty()
+        warm = median_time(all_sixty, repeats=5)
+        print(f"warm, the 60 perturbed simulations (4 sets x 5 patterns x 3 directions, CVODES rtol {tolerance:g}): "
+              f"{warm * 1e3:.0f} ms ({warm / 60 * 1e3:.2f} ms per simulation)")
+        results[f"warm_60_rtol_{tolerance:g}_s"] = warm
+    if opensim_python is None:
+        print("OpenSim: not available (set NMSGEN_OPENSIM_PYTHON to a Python with opensim installed)")
+        return results
+    with tempfile.TemporaryDirectory() as directory:
+        output = Path(directory) / "opensim.json"
+        run = subprocess.run([opensim_python, str(HERE / "opensim_arm.py"), "--out", str(output)],
+                             capture_output=True, text=True, timeout=3600)
+        if run.returncode != 0:
+            print("OpenSim run failed:", run.stderr.strip().splitlines()[-1:] or "?")
+            return results
+        theirs = json.loads(output.read_text())
+    ours_per = results["warm_60_rtol_1e-08_s"] / 60
+    ours_iv = None
+    model, schedules, parameters = batches[-1]
+    simulate_batch(model, 0.1, 0.01, None, schedules, parameters, rtol=1e-6, atol=1e-8)
+    ours_iv = median_time(lambda: simulate_batch(model, 0.1, 0.01, None, schedules, parameters,
+                                                 rtol=1e-6, atol=1e-8), repeats=5) / len(schedules)
+    print(f"OpenSim {theirs.get('opensim_version', '?')} (Millard2012EquilibriumMuscle, {theirs.get('integrator', '?')}, "
+          f"accuracy {theirs.get('accuracy', '?')}): {theirs['mean_per_simulation_s'] * 1e3:.1f} ms per simulation, "
+          f"{theirs['total_60_s']:.2f} s for 60")
+    print(f"nmsgen set IV (compliant tendons, CVODES rtol 1e-6): {ours_iv * 1e3:.2f} ms per simulation; "
+          f"ratio OpenSim / nmsgen: {theirs['mean_per_simulation_s'] / ours_iv:.0f}x per simulation, "
+          f"{theirs['total_60_s'] / results['warm_60_rtol_1e-06_s']:.0f}x for the 60 (nmsgen warm, rtol 1e-6)")
+    results["opensim"] = theirs
+    results["nmsgen_IV_per_simulation_s"] = ours_iv
+    results["ratio_per_simulation"] = theirs["mean_per_simulation_s"] / ours_iv
+    results["ratio_60"] = theirs["total_60_s"] / results["warm_60_rtol_1e-06_s"]
+    return results
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--links", default="2,4,6,8,10,12")
@@ -292,6 +363,7 @@ def main(argv=None) -> None:
         results["single_simulation"] = section_single_simulation(directory)
         results["batch"] = section_batch()
         results["stiff_muscle"] = section_stiff_muscle()
+        results["preflex"] = section_preflex(os.environ.get("NMSGEN_OPENSIM_PYTHON"))
         results["codegen"] = section_codegen(links, args.pydy_timeout, args.skip_pydy)
     output = ROOT / "out" / "bench"
     output.mkdir(parents=True, exist_ok=True)
