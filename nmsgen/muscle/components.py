@@ -38,19 +38,22 @@ def force_velocity(V: sympy.Expr, L: sympy.Expr, parameters: Parameters) -> symp
     Shortening (V ≤ 0): (Vmax − V) / (Vmax + (cV0 + cV1 L) V).
     Lengthening (V > 0): (bV − (aV0 + aV1 L + aV2 L²) V) / (bV + V).
     """
+    shortening, lengthening = _force_velocity_branches(V, L, parameters)
+    return sympy.Piecewise((shortening, V <= 0), (lengthening, True))
+
+
+def _force_velocity_branches(V: sympy.Expr, L: sympy.Expr, parameters: Parameters) -> tuple[sympy.Expr, sympy.Expr]:
     p = parameters
     shortening = (p["Vmax"] - V) / (p["Vmax"] + (p["cV0"] + p["cV1"] * L) * V)
     lengthening = (p["bV"] - (p["aV0"] + p["aV1"] * L + p["aV2"] * L**2) * V) / (p["bV"] + V)
-    return sympy.Piecewise((shortening, V <= 0), (lengthening, True))
+    return shortening, lengthening
 
 
 def force_velocity_slopes(L: sympy.Expr, parameters: Parameters) -> tuple[sympy.Expr, sympy.Expr]:
     """∂FV/∂V at V = 0 from the shortening side and from the lengthening side (per L0/s)."""
     V = sympy.Symbol("V", real=True)
-    p = parameters
-    shortening = (p["Vmax"] - V) / (p["Vmax"] + (p["cV0"] + p["cV1"] * L) * V)
-    lengthening = (p["bV"] - (p["aV0"] + p["aV1"] * L + p["aV2"] * L**2) * V) / (p["bV"] + V)
-    return (sympy.diff(shortening, V).subs(V, 0), sympy.diff(lengthening, V).subs(V, 0))
+    shortening, lengthening = _force_velocity_branches(V, L, parameters)
+    return sympy.diff(shortening, V).subs(V, 0), sympy.diff(lengthening, V).subs(V, 0)
 
 
 def passive_stretch(L: sympy.Expr, V: sympy.Expr, max_length: sympy.Expr, parameters: Parameters,

@@ -30,6 +30,7 @@ from ..compiled import CompiledModel
 from ..models import bundled_spec
 from ..simulate import simulate
 from ..symbolic_model import load
+from .figures import pyplot, save
 
 LENGTHS = (0.67, 0.75, 0.85, 1.0)          # L0, the chapter's range for Figs. 10.9 and 10.11
 CONGRUENT, INCONGRUENT = 0.02, 0.05       # spread thresholds (fraction of isometric force)
@@ -166,19 +167,8 @@ def force_velocity_curves(ergometer: Ergometer) -> ForceVelocity:
                          _spread(accounted[:, ~shortening]))
 
 
-def _save(fig, directory: Path, stem: str) -> list[Path]:
-    paths = [directory / f"{stem}.png", directory / f"{stem}.svg"]
-    for path in paths:
-        fig.savefig(path, dpi=120)
-    return paths
-
-
-def _figures(c: Curves, b1: StretchResult, fv: ForceVelocity, directory: Path) -> dict[str, list[Path]]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+def _figures(c: Curves, b1: StretchResult, fv: ForceVelocity, directory: Path) -> dict[str, Path]:
+    plt = pyplot()
     figures = {}
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
     left.plot(c.lengths, c.active, label="active FL")
@@ -195,8 +185,7 @@ def _figures(c: Curves, b1: StretchResult, fv: ForceVelocity, directory: Path) -
     right.set_ylabel("force (F0)")
     right.set_title("Series elasticity")
     fig.tight_layout()
-    figures["curves"] = _save(fig, directory, "muscle_curves")
-    plt.close(fig)
+    figures["curves"] = save(fig, directory, "muscle_curves")
 
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     top.plot(b1.time, (b1.path_length - b1.path_length[0]) * 1e3, label="whole musculotendon path")
@@ -212,8 +201,7 @@ def _figures(c: Curves, b1: StretchResult, fv: ForceVelocity, directory: Path) -
     bottom.set_ylabel("force (N)")
     bottom.legend(fontsize=8)
     fig.tight_layout()
-    figures["b1"] = _save(fig, directory, "muscle_b1_stretch")
-    plt.close(fig)
+    figures["b1"] = save(fig, directory, "muscle_b1_stretch")
 
     shortening = fv.velocities <= 0
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
@@ -227,8 +215,7 @@ def _figures(c: Curves, b1: StretchResult, fv: ForceVelocity, directory: Path) -
         axis.legend(fontsize=8)
     left.set_ylabel("force / isometric force at that length")
     fig.tight_layout()
-    figures["b2"] = _save(fig, directory, "muscle_b2_force_velocity")
-    plt.close(fig)
+    figures["b2"] = save(fig, directory, "muscle_b2_force_velocity")
 
     fig, axis = plt.subplots(figsize=(6, 4))
     for k, L in enumerate(fv.lengths):
@@ -239,8 +226,7 @@ def _figures(c: Curves, b1: StretchResult, fv: ForceVelocity, directory: Path) -
     axis.set_title("B3: full force-velocity curves (Fig. 10.11)")
     axis.legend(fontsize=8)
     fig.tight_layout()
-    figures["b3"] = _save(fig, directory, "muscle_b3_force_velocity")
-    plt.close(fig)
+    figures["b3"] = save(fig, directory, "muscle_b3_force_velocity")
     return figures
 
 
@@ -281,7 +267,7 @@ def reproduce(directory: str | Path) -> Path:
         f"Passive stretch at 1.3 L0 (= Lmax): {np.interp(1.3, c.lengths, c.passive_stretch):.3f} F0. "
         f"Series elasticity at 1 L0T: {np.interp(1.0, c.tendon_lengths, c.tendon_force):.4f} F0.",
         "",
-        f"![curves]({figures['curves'][0].name})",
+        f"![curves]({figures['curves'].name})",
         "",
         "## B1 — stretch with activation (Fig. 10.6)",
         "",
@@ -294,7 +280,7 @@ def reproduce(directory: str | Path) -> Path:
         f"- Claim: a model that lumps the series elasticity into the fascicles mispredicts force — {_verdict(lumping)}: "
         f"the rigid-tendon force differs by up to {100 * b1.force_error:.0f} % of the peak force (threshold 10 %).",
         "",
-        f"![B1]({figures['b1'][0].name})",
+        f"![B1]({figures['b1'].name})",
         "",
         "## B2 — shortening force–velocity at several lengths (Fig. 10.9)",
         "",
@@ -310,14 +296,14 @@ def reproduce(directory: str | Path) -> Path:
         "  parameter set (cV1 = 0: shortening FV independent of length); what the model shows is that the",
         "  compression element alone makes the raw curves diverge at short lengths.",
         "",
-        f"![B2]({figures['b2'][0].name})",
+        f"![B2]({figures['b2'].name})",
         "",
         "## B3 — the lengthening half depends on length (Fig. 10.11)",
         "",
         f"- shortening halves: spread {fv.shortening_spread:.3f}; lengthening halves: spread {fv.lengthening_spread:.3f}",
         f"- Claim: shortening halves congruent, lengthening halves not — {_verdict(b3)}.",
         "",
-        f"![B3]({figures['b3'][0].name})",
+        f"![B3]({figures['b3'].name})",
         "",
     ]
     report = directory / "muscle.md"

@@ -10,29 +10,15 @@ import numpy as np
 
 from ..impedance import Ellipse
 from . import preflex
+from .figures import pyplot, save
 from .preflex import CLAIMS, DIRECTIONS, EXTRA_SETS, PATTERNS, SETS, Variant
 
 COLOURS = {"horizontal": "tab:blue", "45 deg up": "tab:green", "45 deg down": "tab:red"}
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(fig, directory: Path, stem: str) -> Path:
-    for suffix in ("png", "svg"):
-        fig.savefig(directory / f"{stem}.{suffix}", dpi=110)
-    return directory / f"{stem}.png"
-
-
 def figure_hand_paths(variants: dict[str, Variant], directory: Path) -> Path:
     """Fig. 10.13A: hand every 10 ms, rows = property sets, columns = patterns."""
-    plt = _pyplot()
+    plt = pyplot()
     rows = SETS + EXTRA_SETS
     fig, axes = plt.subplots(len(rows), len(PATTERNS), figsize=(13, 2.6 * len(rows)), sharex=True, sharey=True)
     for i, s in enumerate(rows):
@@ -53,9 +39,7 @@ def figure_hand_paths(variants: dict[str, Variant], directory: Path) -> Path:
     fig.legend(loc="upper right", fontsize=8, title="gun pointing")
     fig.suptitle("Hand every 10 ms for 100 ms after the recoil (Fig. 10.13A); black dot: start")
     fig.tight_layout(rect=(0, 0, 0.93, 0.97))
-    path = _save(fig, directory, "preflex_fig_10_13A_hand_paths")
-    plt.close(fig)
-    return path
+    return save(fig, directory, "preflex_fig_10_13A_hand_paths", dpi=110)
 
 
 def _arm(model, state, parameters):
@@ -67,7 +51,7 @@ def _arm(model, state, parameters):
 
 def figure_stick(variants: dict[str, Variant], directory: Path) -> Path:
     """Fig. 10.13B: whole-arm stick figures for IV-A and IV-E, and the horizontal hand position."""
-    plt = _pyplot()
+    plt = pyplot()
     variant = variants["IV"]
     fig, axes = plt.subplots(2, 4, figsize=(15, 7))
     for row, pattern in enumerate(("A", "E")):
@@ -91,9 +75,7 @@ def figure_stick(variants: dict[str, Variant], directory: Path) -> Path:
         axis.legend(fontsize=8)
     fig.suptitle("Whole arm every 10 ms (Fig. 10.13B), darker = later")
     fig.tight_layout()
-    path = _save(fig, directory, "preflex_fig_10_13B_stick_figures")
-    plt.close(fig)
-    return path
+    return save(fig, directory, "preflex_fig_10_13B_stick_figures", dpi=110)
 
 
 def _draw_ellipse(axis, info: Ellipse, scale: float, colour: str, label: str | None) -> None:
@@ -110,7 +92,7 @@ def _draw_ellipse(axis, info: Ellipse, scale: float, colour: str, label: str | N
 def figure_ellipses(variants: dict[str, Variant], directory: Path) -> Path:
     """Fig. 10.14: stiffness (force of a 1 cm displacement) and viscosity (force of a 10 cm/s
     movement) ellipses at the 1:10 scaling; total stiffness, gravity term included."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(len(SETS), len(PATTERNS), figsize=(13, 10.5), sharex=True, sharey=True)
     for i, s in enumerate(SETS):
         for j, p in enumerate(PATTERNS):
@@ -132,15 +114,13 @@ def figure_ellipses(variants: dict[str, Variant], directory: Path) -> Path:
     fig.suptitle("Endpoint impedance at the initial posture (Fig. 10.14), restoring force in N; "
                  "stiffness includes the gravity term; no ellipse = zero, or not positive definite (unstable)")
     fig.tight_layout(rect=(0, 0, 0.92, 0.96))
-    path = _save(fig, directory, "preflex_fig_10_14_impedance")
-    plt.close(fig)
-    return path
+    return save(fig, directory, "preflex_fig_10_14_impedance", dpi=110)
 
 
 def figure_operating_points(variants: dict[str, Variant], directory: Path) -> Path:
     """Each muscle's fascicle lengths and velocities visited in III-E (gun horizontal), on the
     FL and FV curves of the feline slow-twitch set."""
-    plt = _pyplot()
+    plt = pyplot()
     from ..muscle import components
     from ..muscle.parameter_sets import FIBER_SETS
 
@@ -168,9 +148,7 @@ def figure_operating_points(variants: dict[str, Variant], directory: Path) -> Pa
     left.legend(fontsize=7)
     fig.suptitle("Operating points every 10 ms, set III pattern E, gun horizontal")
     fig.tight_layout()
-    path = _save(fig, directory, "preflex_operating_points")
-    plt.close(fig)
-    return path
+    return save(fig, directory, "preflex_operating_points", dpi=110)
 
 
 def _ellipse_row(info: Ellipse) -> dict:

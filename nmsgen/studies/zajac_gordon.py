@@ -21,6 +21,7 @@ from ..chapter_forms import three_segment_form, two_segment_form
 from ..compiled import CompiledModel
 from ..models import bundled_spec
 from ..symbolic_model import SymbolicModel, load
+from .figures import pyplot, save
 
 #: (ankle angle, knee flexion) in degrees, upright to crouched. 90° ankle = shank vertical.
 POSTURES_DEG: tuple[tuple[float, float], ...] = ((90, 0), (85, 10), (80, 25), (75, 45), (70, 70), (70, 100))
@@ -61,12 +62,8 @@ def soleus_results(two: CompiledModel, three: CompiledModel) -> list[PostureResu
     return results
 
 
-def _figure(three: CompiledModel, results: list[PostureResult], directory: Path) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+def _figure(three: CompiledModel, results: list[PostureResult], directory: Path) -> Path:
+    plt = pyplot()
     fig, (ax_pose, ax_acc) = plt.subplots(1, 2, figsize=(10, 4.2))
     colours = plt.cm.viridis(np.linspace(0, 0.9, len(results)))
     for colour, result in zip(colours, results):
@@ -98,11 +95,7 @@ def _figure(three: CompiledModel, results: list[PostureResult], directory: Path)
     ax_acc.set_title("Accelerations induced by an ankle-only torque")
     ax_acc.legend(fontsize=8)
     fig.tight_layout()
-    paths = [directory / "zajac_gordon.png", directory / "zajac_gordon.svg"]
-    for path in paths:
-        fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return paths
+    return save(fig, directory, "zajac_gordon")
 
 
 def _equation_block(model: SymbolicModel) -> str:
@@ -119,7 +112,7 @@ def reproduce(directory: str | Path) -> Path:
     typo_residual = three_segment_form(symbolic3, typo=True).residual()
     two, three = symbolic2.compile(), symbolic3.compile()
     results = soleus_results(two, three)
-    figures = _figure(three, results, directory)
+    figure = _figure(three, results, directory)
     ankle_both = all(r.two_segment_ankle > 0 and r.three_segment_ankle > 0 for r in results)
     knee_all = all(r.knee_extends for r in results)
     rows = "\n".join(
@@ -174,7 +167,7 @@ def reproduce(directory: str | Path) -> Path:
            f"reproduced at {', '.join(extends_where) or 'no posture'}; not at the others "
            "(in the 3-segment equations the knee extends while Ĩ2 + Ĩcs cos(θ1 − θ2) > 0)."),
         "",
-        f"![postures and induced accelerations]({figures[0].name})",
+        f"![postures and induced accelerations]({figure.name})",
         "",
     ]
     report = directory / "zajac_gordon.md"

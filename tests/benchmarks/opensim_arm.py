@@ -34,11 +34,17 @@ Model (SI units, planar in x-y, gravity 9.81 m/s^2 along -y), built to match
 * Activations are constant: ``ignore_activation_dynamics`` is on (activation = excitation) and a
   ``PrescribedController`` gives each muscle a ``Constant`` excitation. Millard's default
   ``minimum_activation`` floor is 0.01; we set it to 0 (allowed because fibre damping is nonzero,
-  Millard's default 0.1), so the zero activations of patterns A and B are really zero.
+  Millard's default 0.1), so the zero activations of patterns A and B are really zero. OpenSim 4.6
+  does not pass minimum_activation down to the muscle's activation-model subcomponent when
+  activation dynamics are ignored, and that subcomponent's floor (0.01) still clamps the
+  activation; the script sets it to 0 directly (``/forceset/<muscle>/actMdl``). Millard's damped
+  model also sets its active FL curve's minimum to 0 and its FV slopes at vmax to 0 (logged).
 * Patterns (a_min = 0.0492, the brief's value; the value that balances gravity exactly with
   Millard's FL(0.9) is also reported): A biarticular flexor a_min, others 0; B shoulder and elbow
   flexors a_min; C biarticulars 0.70 +- a_min/2; D monoarticular pairs 0.70 +- a_min/2;
-  E all flexors 0.35 + a_min/4, all extensors 0.35 - a_min/4.
+  E all flexors 0.35 + a_min/4, all extensors 0.35 - a_min/4. ``--a-min`` overrides the value.
+  With 0.0492 the muscles exceed gravity's 8.829 N m by 0.115 N m at each joint (Millard's
+  FL(0.9) = 0.957); the exact value for Millard's curves is 0.04857.
 * Recoil: 2000 N at the hand for the first 10 ms, a ``PrescribedForce`` on the forearm at x = 0.45,
   force in ground, directions (-1, 0) "horizontal", (-cos45, -sin45) "45 deg up", (-cos45, +sin45)
   "45 deg down" (the names nmsgen's study uses). Its time function is piecewise linear: on until
@@ -207,6 +213,7 @@ class Arm:
             muscle.set_ignore_activation_dynamics(True)
             muscle.set_ignore_tendon_compliance(False)
             muscle.set_minimum_activation(0.0)
+            muscle.set_min_control(0.0)
             path = osim.FunctionBasedPath()
             for coordinate in COORDINATES:
                 if coordinate in MUSCLES[name]:
@@ -228,6 +235,13 @@ class Arm:
         model.addForce(recoil)
 
         model.finalizeConnections()
+        # OpenSim 4.6 workaround: with ignore_activation_dynamics on, Millard does not pass its
+        # minimum_activation down to its activation-model subcomponent, whose own floor (0.01) still
+        # clamps the activation; set that floor to 0 directly.
+        for name in MUSCLES:
+            floor = osim.MuscleFirstOrderActivationDynamicModel.safeDownCast(
+                model.updComponent(f"/forceset/{name}/actMdl"))
+            floor.set_minimum_activation(0.0)
         self.model = model
         state = model.initSystem()
         self.forearm = osim.Body.safeDownCast(model.getBodySet().get("forearm"))
@@ -311,6 +325,8 @@ def main() -> None:
     parser.add_argument("--out", required=True, help="JSON file to write")
     parser.add_argument("--patterns", default=PATTERNS, help="subset of ABCDE (default: all)")
     parser.add_argument("--quick", action="store_true", help="only pattern A, horizontal, once")
+    parser.add_argument("--a-min", type=float, default=A_MIN,
+                        help=f"minimal activation of the patterns (default {A_MIN}, the brief's value)")
     parser.add_argument("--repeats", type=int, default=4, help="times the 15 runs are executed (default 4 = 60 runs)")
     args = parser.parse_args()
     patterns = "A" if args.quick else "".join(p for p in args.patterns.upper() if p in PATTERNS)
@@ -327,7 +343,7 @@ def main() -> None:
 
     checks = {}
     for pattern in patterns:
-        checks[pattern] = arm.report_initial(pattern, A_MIN)
+        checks[pattern] = arm.report_initial(pattern, args.a_min)
     first = checks[patterns[0]]
     log(f"moment arms at the initial posture (pattern {patterns[0]}), m:")
     for name, arms in first["moment_arms_m"].items():
@@ -340,7 +356,7 @@ def main() -> None:
     # Unperturbed drift (not timed).
     drift = {}
     for pattern in patterns:
-        run = arm.simulate(pattern, None)
+        run = arm.simulate(pattern, None, args.a_min)
         hands = np.array(run["hand"])
         drift[pattern] = float(np.max(np.linalg.norm(hands - hands[0], axis=1)))
 
@@ -348,7 +364,7 @@ def main() -> None:
     for repeat in range(repeats):
         for pattern in patterns:
             for dname, direction in directions.items():
-                run = arm.simulate(pattern, direction)
+                run = arm.simulate(pattern, direction, args.a_min)
                 per_simulation.append(run["seconds"])
                 key = f"{pattern}/{dname}"
                 if repeat == 0:
@@ -366,12 +382,13 @@ def main() -> None:
         "accuracy": ACCURACY,
         "activation_handling": "Millard ignore_activation_dynamics=True (activation = excitation), "
                                "PrescribedController with a Constant excitation per muscle; "
-                               "minimum_activation set to 0 (fiber_damping 0.1, Millard default)",
+                               "minimum_activation set to 0 (fiber_damping 0.1, Millard default), also on "
+                               "the actMdl subcomponent (OpenSim 4.6 otherwise still clamps at 0.01)",
         "moment_arm_method": "FunctionBasedPath with a degree-1 MultivariatePolynomialFunction of the crossed "
                              "coordinates (moment arms = -dL/dq by OpenSim)",
         "tendon_length_handling": "L_ref per pattern = 0.9 L0 + tendon length from inverting Millard's tendon "
                                   "force-length curve at the static fibre force; then equilibrateMuscles",
-        "a_min": A_MIN,
+        "a_min": args.a_min,
         "a_min_exact_for_millard_curves": a_min_opensim,
         "model_build_s": build_s,
         "runs_executed": len(per_simulation),
@@ -393,7 +410,7 @@ def main() -> None:
             "updates (excitations, path length functions, recoil), initSystem, equilibrateMuscles and the "
             "100-ms integration (10 Manager.integrate calls of 10 ms); model building excluded. "
             "Not modelled: nmsgen's lumped muscle masses; curves are Millard's defaults (FL(0.9) = "
-            f"{fl09:.4f}, so a_min = {A_MIN} over-balances gravity slightly; exact value {a_min_opensim:.5f}). "
+            f"{fl09:.4f}, a_min = {args.a_min} was used; the value balancing gravity exactly with these curves is {a_min_opensim:.5f}). "
             "Recoil as a PrescribedForce with a piecewise-linear time function (off 1 ns after 10 ms)."),
     }
     with open(args.out, "w") as handle:
