@@ -4,6 +4,9 @@ VENV := .venv
 BIN := $(VENV)/bin
 INSTALLED := $(VENV)/.installed
 BENCH_INSTALLED := $(VENV)/.bench-installed
+# OpenSim 4.6 bundles CasADi 3.7, which cannot share a process with casadi 3.8: its own venv.
+OPENSIM_VENV := .venv-opensim
+OPENSIM_INSTALLED := $(OPENSIM_VENV)/.installed
 MODELS := $(wildcard nmsgen/models/*.toml)
 
 .PHONY: demo reproduce test crosscheck bench generate clean
@@ -16,6 +19,12 @@ $(INSTALLED): pyproject.toml
 
 $(BENCH_INSTALLED): $(INSTALLED)
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
+	touch $@
+
+$(OPENSIM_INSTALLED):
+	test -x $(OPENSIM_VENV)/bin/python || $(PYTHON) -m venv $(OPENSIM_VENV)
+	$(OPENSIM_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(OPENSIM_VENV)/bin/python -m pip install --quiet 'opensim==4.6' numpy
 	touch $@
 
 ## demo: the main job, the chapter's preflex study, into out/preflex
@@ -36,9 +45,9 @@ test: $(INSTALLED)
 crosscheck: $(INSTALLED)
 	$(BIN)/python -m pytest -m crosscheck
 
-## bench: benchmarks side by side with the peers (PyDy, MuJoCo); prints ratios
-bench: $(BENCH_INSTALLED)
-	$(BIN)/python tests/benchmarks/run.py
+## bench: benchmarks side by side with the peers (PyDy, MuJoCo, OpenSim); prints ratios
+bench: $(BENCH_INSTALLED) $(OPENSIM_INSTALLED)
+	NMSGEN_OPENSIM_PYTHON=$(OPENSIM_VENV)/bin/python $(BIN)/python tests/benchmarks/run.py
 
 ## generate: regenerate generated/ from the bundled specs
 generate: $(INSTALLED)
