@@ -22,6 +22,16 @@ stay constant (reflex-free).
   velocity. The force a muscle transmits is then its fascicle (contractile) force, which equals
   the tendon force at equilibrium.
 
+Attribution (``stiffness_attribution``, ``viscosity_attribution``): the exact matrices split into
+the contribution of gravity, of each muscle's changing moment arms ("geometry", dr/dq · F) and
+of each muscle's force components: its active force-length and force-velocity terms
+(F0 a FV dFL and F0 a FL dFV), the thick-filament compression and the passive stretch element;
+for viscosity also the velocity products. Chain rule: ``d(rF) = dr F + r (F0 a (FV dFL + FL dFV)
++ dFcompress + dFstretch)``; the parts add up to the total (the force is not clipped at zero at
+the posture, and each muscle has one fiber population with a constant activation). With
+compliant tendons the derivatives include the fascicles' re-equilibration, so the tendon's
+share shows as smaller fascicle-component parts.
+
 Ellipses come from the symmetric part (axes, orientation, area); the antisymmetric part's size
 is reported; where the symmetric part is not positive definite the impedance is unstable and
 there is no ellipse. ``gravity=False`` removes the gravity term (gravity's contribution to
@@ -229,6 +239,99 @@ class EndpointImpedance:
         _, point_jacobian = self.kinematics(base)
         inverse = np.linalg.inv(point_jacobian)
         return -inverse.T @ dfdq @ inverse
+
+    # -- attribution -----------------------------------------------------------------------------
+
+    def _parts(self, x: ca.MX) -> dict[str, ca.MX]:
+        """The quasi-static generalized forces' ingredients as expressions of the state x: gravity,
+        velocity products, and per muscle its moment arms and force components."""
+        model = self.model
+        extra = [self.parameters] if model.takes_parameters else []
+        values = dict(zip(model.parameters, self.parameters))
+        weightless = self.parameters.copy()
+        weightless[model.parameters.index("gravity")] = 0.0
+        forcing = model.functions["forcing"]
+        zero = np.zeros(len(model.inputs))
+        gravity = forcing(x, zero, *extra) - forcing(x, zero, *([weightless] if extra else []))
+        velocity_products = forcing(x, zero, *extra) - gravity
+        parts = {"gravity": gravity}
+        for name, outputs in model.muscles.items():
+            if f"{name}.activation" not in values:
+                raise ModelError(f"muscle '{name}': attribution needs one fiber population with constant activation")
+            out = dict(zip(outputs, model.functions[f"muscle_{name}"](x, zero, *extra)))
+            arms = ca.vertcat(*[out.get(f"moment_arm.{joint}", 0) for joint in model.coordinates])
+            velocity_products -= arms * out["force"]
+            parts[f"{name}.arms"] = arms
+            for key in ("force_length", "force_velocity", "thick_filament_compression", "passive_stretch",
+                        "contractile_force"):
+                parts[f"{name}.{key}"] = out[key]
+        parts["velocity products"] = velocity_products
+        return parts
+
+    def _derivatives(self, base: np.ndarray, wrt: str, direction: np.ndarray | None = None
+                     ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Value and derivative of each ingredient: d/dq with re-equilibrated fascicles
+        (``wrt='q'``), or d/du in steady motion along point ``direction`` (one-sided)."""
+        model = self.model
+        n = model.n_coordinates
+        variable = ca.MX.sym(wrt, n)
+        if wrt == "q":
+            x = ca.vertcat(variable, ca.DM(base[n:]))
+            point = base[:n]
+        else:
+            x = self._steady(ca.vertcat(ca.DM(base[:n]), variable, ca.DM(base[2 * n:])), self.inputs, self.parameters)
+            _, jacobian = self.kinematics(base)
+            point = np.linalg.solve(jacobian, 1e-9 * np.asarray(direction, float) / np.linalg.norm(direction))
+        parts = self._parts(x)
+        names = list(parts)
+        values = ca.Function("parts", [variable], [parts[k] for k in names]).call([point])
+        jacobians = [np.array(j) for j in
+                     ca.Function("dparts", [variable], [ca.jacobian(parts[k], variable) for k in names]).call([point])]
+        if wrt == "q" and self._lengths:
+            state = ca.MX.sym("x", model.n_states)
+            residual = self._residual(state, self.inputs, self.parameters)
+            r_x = np.array(ca.Function("dR", [state], [ca.jacobian(residual, state)])(base))
+            dlength = -np.linalg.solve(r_x[:, self._lengths], r_x[:, :n])
+            lengths = ca.MX.sym("l", len(self._lengths))
+            full = ca.vertcat(*[lengths[self._lengths.index(i)] if i in self._lengths else ca.DM(base[i])
+                                for i in range(model.n_states)])
+            along = self._parts(full)
+            by_length = ca.Function("dparts_dl", [lengths], [ca.jacobian(along[k], lengths) for k in names]).call(
+                [base[self._lengths]])
+            jacobians = [j + np.array(l) @ dlength for j, l in zip(jacobians, by_length)]
+        return {k: (np.array(v).ravel(), j) for k, v, j in zip(names, values, jacobians)}
+
+    def _attribution(self, derivatives: dict[str, tuple[np.ndarray, np.ndarray]], base: np.ndarray
+                     ) -> dict[str, np.ndarray]:
+        """Per-source derivatives of the generalized forces, mapped to the endpoint: −J⁻ᵀ (·) J⁻¹."""
+        values = dict(zip(self.model.parameters, self.parameters))
+        parts = {"gravity": derivatives["gravity"][1], "velocity products": derivatives["velocity products"][1]}
+        for name in self.model.muscles:
+            arms, d_arms = derivatives[f"{name}.arms"]
+            arms = arms.reshape(-1, 1)
+            scale = values[f"{name}.activation"] * values[f"{name}.max_isometric_force"]
+            fl, d_fl = derivatives[f"{name}.force_length"]
+            fv, d_fv = derivatives[f"{name}.force_velocity"]
+            force = derivatives[f"{name}.contractile_force"][0][0]
+            parts[f"{name}: geometry"] = d_arms * force
+            parts[f"{name}: force_length"] = arms @ (scale * fv[0] * d_fl)
+            parts[f"{name}: force_velocity"] = arms @ (scale * fl[0] * d_fv)
+            parts[f"{name}: thick_filament_compression"] = arms @ derivatives[f"{name}.thick_filament_compression"][1]
+            parts[f"{name}: passive_stretch"] = arms @ derivatives[f"{name}.passive_stretch"][1]
+        _, jacobian = self.kinematics(base)
+        inverse = np.linalg.inv(jacobian)
+        return {k: -inverse.T @ v @ inverse for k, v in parts.items()}
+
+    def stiffness_attribution(self, x0: np.ndarray) -> dict[str, np.ndarray]:
+        """The Jacobian stiffness (N/m) split by source; the parts sum to ``stiffness_jacobian``."""
+        base = self.equilibrate(x0)
+        return self._attribution(self._derivatives(base, "q"), base)
+
+    def viscosity_attribution(self, x0: np.ndarray, direction: np.ndarray) -> dict[str, np.ndarray]:
+        """The one-sided viscosity (N s/m) along ``direction`` split by source; the parts sum to
+        ``viscosity_jacobian(x0, direction)``."""
+        base = self.equilibrate(x0)
+        return self._attribution(self._derivatives(base, "u", direction), base)
 
     def viscosity_jacobian(self, x0: np.ndarray, direction: np.ndarray, epsilon: float = 1e-9) -> np.ndarray:
         """B along point direction ``direction``: −J⁻ᵀ (df/du) J⁻¹ with the one-sided slopes of

@@ -225,7 +225,14 @@ def impedance_variant(variant: Variant) -> None:
         b_fit = np.linalg.lstsq(0.10 * directions(24), -per_direction, rcond=None)[0].T
         fit_residual = float(np.linalg.norm(per_direction + (0.10 * directions(24)) @ b_fit.T)
                              / np.linalg.norm(per_direction))
+        attribution = {}
+        if variant.name in ("III", "IV"):
+            # Which muscles and components produce the viscosity: mean |B_part v̂| over 8 directions.
+            for d in directions(8):
+                for part, matrix in probe.viscosity_attribution(x0, d).items():
+                    attribution[part] = attribution.get(part, 0.0) + np.linalg.norm(matrix @ d) / 8
         variant.impedance[pattern] = {
+            "viscosity_attribution": attribution,
             "stiffness_measured": stiffness, "viscosity_measured": viscosity,
             "stiffness_jacobian": exact_k, "stiffness_jacobian_without_gravity": no_gravity_k,
             "viscosity_per_direction_forces": per_direction, "viscosity_jacobian_fit": b_fit,

@@ -258,6 +258,22 @@ def write_report(variants: dict[str, Variant], claims: dict[str, dict], timings:
                          f"{axes(d['stiffness_ellipse_without_gravity'])} | {d['stiffness_ellipse'].antisymmetric:.0f} | "
                          f"{axes(ellipse(d['viscosity_measured'].matrix))} | {axes(d['viscosity_ellipse'])}, "
                          f"{d['viscosity_fit_residual']:.2f} |")
+    lines += ["", "## Which muscles and components produce the viscosity", "",
+              "Mean over 8 directions of |B_part v̂| (N s/m), the exact one-sided viscosity split by source "
+              "(`EndpointImpedance.viscosity_attribution`); components summed over muscles, muscles over components.", "",
+              "| set-pattern | force-velocity | passive stretch (viscous) | other | by muscle |", "|---|---|---|---|---|"]
+    for s in ("III", "IV"):
+        for p in "CDE":
+            parts = variants[s].impedance[p]["viscosity_attribution"]
+            fv = sum(v for k, v in parts.items() if k.endswith("force_velocity"))
+            stretch = sum(v for k, v in parts.items() if k.endswith("passive_stretch"))
+            other = sum(v for k, v in parts.items() if not k.endswith(("force_velocity", "passive_stretch")))
+            muscles = {}
+            for k, v in parts.items():
+                if ":" in k:
+                    muscles[k.split(":")[0]] = muscles.get(k.split(":")[0], 0.0) + v
+            ranked = ", ".join(f"{m} {v:.0f}" for m, v in sorted(muscles.items(), key=lambda item: -item[1]) if v >= 1)
+            lines.append(f"| {s}-{p} | {fv:.0f} | {stretch:.1f} | {other:.2g} | {ranked} |")
     lines += ["", "## Figures", ""] + [f"![{name}]({path.name})" for name, path in figures.items()]
     lines += ["", "## Run time", "", ", ".join(f"{k.replace('_', ' ')} {v:.1f} s" for k, v in timings.items()), ""]
     report = directory / "preflex.md"
