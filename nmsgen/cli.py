@@ -67,9 +67,12 @@ def _schedule(name: str, text: str):
 
 def _simulate(args: argparse.Namespace) -> None:
     from .simulate import simulate
-    from .symbolic_model import load
+    from .spec import load_spec
+    from .symbolic_model import derive
 
-    compiled = load(args.spec).compile()
+    spec = load_spec(args.spec)
+    transform, _ = _knockout(args)
+    compiled = derive(transform(spec) if transform else spec).compile()
     parameters, angles, speeds = {}, {}, {}
     for text in args.set:
         name, value = _assignment(text)
@@ -108,6 +111,33 @@ def _simulate(args: argparse.Namespace) -> None:
     print(f"wrote {len(trajectory.time)} rows to {output}")
 
 
+def _knockout(args: argparse.Namespace):
+    """The spec transform of the --knockout options (``None`` without any) and its description."""
+    from .spec import knockout, parse_knockout
+
+    changes = dict(parse_knockout(text) for text in args.knockout)
+    muscles = tuple(m.strip() for m in args.knockout_muscles.split(",")) if args.knockout_muscles else None
+    removed = tuple(args.remove_muscle)
+    if not changes and not removed:
+        if muscles:
+            raise NmsgenError("--knockout-muscles needs --knockout COMPONENT=VALUE")
+        return None, ""
+    parts = [", ".join(f"{k}={v}" for k, v in changes.items())] if changes else []
+    if muscles:
+        parts.append(f"in {', '.join(muscles)}")
+    if removed:
+        parts.append(f"without {', '.join(removed)}")
+    return (lambda spec: knockout(spec, changes, muscles, removed)), " ".join(parts)
+
+
+def _add_knockout_options(command: argparse.ArgumentParser) -> None:
+    command.add_argument("--knockout", action="append", default=[], metavar="COMPONENT=VALUE",
+                         help="switch a muscle component: force_length=on|off|frozen, force_velocity=true|false, "
+                              "passive=..., passive_viscosity=..., tendon=none|rigid")
+    command.add_argument("--knockout-muscles", metavar="NAME,NAME", help="only these muscles (default: all)")
+    command.add_argument("--remove-muscle", action="append", default=[], metavar="NAME", help="remove a muscle")
+
+
 def _reproduce(args: argparse.Namespace) -> None:
     start = time.perf_counter()
     if args.study == "zajac-gordon":
@@ -117,7 +147,8 @@ def _reproduce(args: argparse.Namespace) -> None:
     elif args.study == "preflex":
         from .studies.preflex_output import reproduce
 
-        report = reproduce(args.output)
+        transform, description = _knockout(args)
+        report = reproduce(args.output, transform, description)
     elif args.study == "muscle":
         from .studies.muscle import reproduce
 
@@ -156,11 +187,13 @@ def parser() -> argparse.ArgumentParser:
     simulate.add_argument("--atol", type=float, default=1e-10)
     simulate.add_argument("--step", type=float, default=1e-4, help="rk4 step (s)")
     simulate.add_argument("-o", "--output", required=True, help="CSV file")
+    _add_knockout_options(simulate)
     simulate.set_defaults(run=_simulate)
 
     reproduce = commands.add_parser("reproduce", help="reproduce one of the chapter's studies")
     reproduce.add_argument("study", choices=("preflex", "zajac-gordon", "muscle"))
     reproduce.add_argument("-o", "--output", default="out", help="directory (default: out)")
+    _add_knockout_options(reproduce)
     reproduce.set_defaults(run=_reproduce)
     return main
 

@@ -141,6 +141,62 @@ def with_muscle_properties(spec: Spec, preset: str) -> Spec:
     return replace(spec, muscles=tuple(muscles))
 
 
+#: Muscle components a knockout may change, with the values each accepts.
+KNOCKOUT_SWITCHES = {
+    "force_length": ("on", "off", "frozen"),
+    "force_velocity": (True, False),
+    "passive": (True, False),
+    "passive_viscosity": (True, False),
+    "tendon": ("none", "rigid"),
+}
+
+
+def knockout(spec: Spec, changes: dict[str, object], muscles: tuple[str, ...] | None = None,
+             remove: tuple[str, ...] = ()) -> Spec:
+    """``spec`` with muscle components switched (``changes``, e.g. ``{"force_velocity": False}``
+    or ``{"tendon": "rigid"}``) in ``muscles`` (default: all), and the muscles in ``remove``
+    removed — the chapter's way of asking what a component contributes."""
+    from dataclasses import replace
+
+    names = {m.name for m in spec.muscles}
+    for name in tuple(muscles or ()) + tuple(remove):
+        if name not in names:
+            raise SpecError(spec.file, "muscles", f"no muscle named '{name}' (muscles: {', '.join(sorted(names))})")
+    for key, value in changes.items():
+        if key not in KNOCKOUT_SWITCHES:
+            raise SpecError(spec.file, "knockout", f"unknown component '{key}'; choose from {', '.join(KNOCKOUT_SWITCHES)}")
+        if value not in KNOCKOUT_SWITCHES[key]:
+            raise SpecError(spec.file, f"knockout.{key}", f"must be one of {', '.join(map(str, KNOCKOUT_SWITCHES[key]))}, "
+                                                          f"got {value!r}")
+    chosen = set(muscles) if muscles else names
+    result = []
+    for muscle in spec.muscles:
+        if muscle.name in remove:
+            continue
+        if muscle.name in chosen:
+            update = dict(changes)
+            if update.get("tendon") in ("none", "rigid") and muscle.tendon == "compliant":
+                update["junction_mass"] = 0.0
+            if update.get("tendon") == "none":
+                update["tendon_length"] = 0.0
+            muscle = replace(muscle, **update)
+        result.append(muscle)
+    return replace(spec, muscles=tuple(result))
+
+
+def parse_knockout(text: str) -> tuple[str, object]:
+    """``COMPONENT=VALUE`` from the command line: ``force_velocity=false``, ``tendon=rigid``."""
+    if "=" not in text:
+        raise SpecError("<command line>", "--knockout", f"expected COMPONENT=VALUE, got '{text}'")
+    key, value = (part.strip() for part in text.split("=", 1))
+    booleans = {"true": True, "false": False, "on": True, "off": False}
+    if key in KNOCKOUT_SWITCHES and KNOCKOUT_SWITCHES[key] == (True, False):
+        if value.lower() not in booleans:
+            raise SpecError("<command line>", f"--knockout {key}", f"must be true or false, got '{value}'")
+        return key, booleans[value.lower()]
+    return key, value
+
+
 # --------------------------------------------------------------------------- reading
 
 

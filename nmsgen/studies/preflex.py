@@ -98,14 +98,16 @@ def _progress(message: str) -> None:
     print(message, file=sys.stderr, flush=True)
 
 
-def load_variants() -> dict[str, Variant]:
+def load_variants(transform=None) -> dict[str, Variant]:
     """Derive and compile every property set's model (I, II, III, FV-only from the no-tendon
-    spec, IV from the tendon spec)."""
+    spec, IV from the tendon spec); ``transform`` (Spec -> Spec, e.g. a knockout) is applied last."""
     plain = load_spec(bundled_spec("preflex_arm"))
     tendons = load_spec(bundled_spec("preflex_arm_tendons"))
     variants = {}
     for name in SETS + EXTRA_SETS:
         spec = tendons if name == "IV" else with_muscle_properties(plain, name)
+        if transform is not None:
+            spec = transform(spec)
         _progress(f"  deriving and compiling property set {name}")
         variants[name] = Variant(name, derive(spec).compile())
     return variants
@@ -300,11 +302,12 @@ def evaluate_claims(variants: dict[str, Variant]) -> dict[str, dict]:
     return results
 
 
-def run(progress: bool = True) -> tuple[dict[str, Variant], dict[str, float]]:
-    """Everything: models, patterns, simulations and impedances. Returns the variants and timings (s)."""
+def run(transform=None) -> tuple[dict[str, Variant], dict[str, float]]:
+    """Everything: models, patterns, simulations and impedances (``transform``: see
+    :func:`load_variants`). Returns the variants and timings (s)."""
     timings = {}
     start = time.perf_counter()
-    variants = load_variants()
+    variants = load_variants(transform)
     timings["derive_and_compile"] = time.perf_counter() - start
     start = time.perf_counter()
     for variant in variants.values():

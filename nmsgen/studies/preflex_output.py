@@ -293,11 +293,50 @@ def write_all(variants: dict[str, Variant], timings: dict[str, float], directory
     return write_report(variants, claims, timings, figures, directory)
 
 
-def reproduce(directory: str | Path) -> Path:
-    """Run the study and write the report, figures and tables into ``directory``."""
+def write_knockout_report(baseline: dict[str, Variant], knocked: dict[str, Variant], description: str,
+                          directory: Path) -> Path:
+    """What the knocked-out component contributes: the study's measures with and without it."""
+    lines = [f"# Preflex study: knockout — {description}", "",
+             "Hand displacement at 100 ms (cm), baseline → knockout, per gun direction "
+             "(horizontal / 45° up / 45° down); the knockout's full report is in `knockout/`.", "",
+             "| set | " + " | ".join(PATTERNS) + " |", "|---|" + "---|" * len(PATTERNS)]
+    for s in SETS + EXTRA_SETS:
+        cells = []
+        for p in PATTERNS:
+            cells.append(" / ".join(f"{100 * preflex.displacement(baseline[s], p, k):.1f}→"
+                                    f"{100 * preflex.displacement(knocked[s], p, k):.1f}" for k in DIRECTIONS))
+        lines.append(f"| {s} | " + " | ".join(cells) + " |")
+    lines += ["", "Mean viscosity and stiffness (mean eigenvalue of the symmetric part, exact), baseline → knockout:", "",
+              "| set-pattern | viscosity (N s/m) | stiffness (N/m) | posture held (max equilibrium residual, N m) |",
+              "|---|---|---|---|"]
+    for s in SETS:
+        for p in PATTERNS:
+            b, k = baseline[s].impedance[p], knocked[s].impedance[p]
+            def mean(data, key):
+                value = float(np.mean(data[key].axes))
+                return f"{0.0 if abs(value) < 0.5 else value:.0f}"
+
+            lines.append(f"| {s}-{p} | {mean(b, 'viscosity_ellipse')} → {mean(k, 'viscosity_ellipse')} | "
+                         f"{mean(b, 'stiffness_ellipse')} → {mean(k, 'stiffness_ellipse')} | {knocked[s].residual[p]:.1e} |")
+    report = directory / "preflex_knockout.md"
+    report.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return report
+
+
+def reproduce(directory: str | Path, transform=None, description: str = "") -> Path:
+    """Run the study and write the report, figures and tables into ``directory``. With a
+    ``transform`` (a knockout, Spec -> Spec), also run it knocked out and compare."""
     import time
 
     start = time.perf_counter()
     variants, timings = preflex.run()
     timings["total"] = time.perf_counter() - start
-    return write_all(variants, timings, Path(directory))
+    report = write_all(variants, timings, Path(directory))
+    if transform is None:
+        return report
+    preflex._progress(f"  knockout: {description}")
+    start = time.perf_counter()
+    knocked, knocked_timings = preflex.run(transform)
+    knocked_timings["total"] = time.perf_counter() - start
+    write_all(knocked, knocked_timings, Path(directory) / "knockout")
+    return write_knockout_report(variants, knocked, description, Path(directory))
