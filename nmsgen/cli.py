@@ -8,6 +8,8 @@ import time
 from pathlib import Path
 from typing import Sequence
 
+import numpy as np
+
 from .errors import NmsgenError
 
 
@@ -73,24 +75,14 @@ def _simulate(args: argparse.Namespace) -> None:
     spec = load_spec(args.spec)
     transform, _ = _knockout(args)
     compiled = derive(transform(spec) if transform else spec).compile()
-    parameters, angles, speeds = {}, {}, {}
-    for text in args.set:
-        name, value = _assignment(text)
-        number = _number(name, value)
-        owner, _, quantity = name.rpartition(".")
-        if owner in compiled.coordinates and quantity == "angle":
-            angles[owner] = number
-        elif owner in compiled.coordinates and quantity == "speed":
-            speeds[owner] = number
-        else:
-            parameters[name] = number
+    start, parameters = _state_and_parameters(compiled, args.set)
     inputs = {}
     for text in args.input:
         name, value = _assignment(text)
         compiled.input_index(name)
         inputs[name] = _schedule(name, value)
     trajectory = simulate(
-        compiled, args.duration, args.output_step, x0=compiled.state_vector(angles, speeds),
+        compiled, args.duration, args.output_step, x0=start,
         inputs=inputs, parameters=parameters, method=args.method,
         rtol=args.rtol, atol=args.atol, step=args.step,
     )
@@ -109,6 +101,57 @@ def _simulate(args: argparse.Namespace) -> None:
                 row += list(paths[name][k])
             writer.writerow([f"{v:.12g}" for v in row])
     print(f"wrote {len(trajectory.time)} rows to {output}")
+
+
+def _state_and_parameters(compiled, assignments: list[str]):
+    """--set NAME=VALUE: a parameter, or an initial joint angle/speed (``joint.angle``, ``joint.speed``)."""
+    parameters, angles, speeds = {}, {}, {}
+    for text in assignments:
+        name, value = _assignment(text)
+        number = _number(name, value)
+        owner, _, quantity = name.rpartition(".")
+        if owner in compiled.coordinates and quantity == "angle":
+            angles[owner] = number
+        elif owner in compiled.coordinates and quantity == "speed":
+            speeds[owner] = number
+        else:
+            parameters[name] = number
+    return compiled.state_vector(angles, speeds), parameters
+
+
+def _induced(args: argparse.Namespace) -> None:
+    from .induced import induced_accelerations
+    from .symbolic_model import load
+
+    compiled = load(args.spec).compile()
+    state, overrides = _state_and_parameters(compiled, args.set)
+    parameters = compiled.parameter_vector(overrides)
+    state = compiled.tendon_equilibrium(state, parameters=parameters) if compiled.equilibrium_states else state
+    result = induced_accelerations(compiled, state, parameters=parameters)
+    width = max(len(k) for k in result.sources()) + 2
+    print("joint accelerations (rad/s^2) induced at the state, by source:")
+    print(" " * width + "".join(f"{c:>14}" for c in result.coordinates))
+    for source, values in list(result.sources().items()) + [("total", result.total)]:
+        print(f"{source:<{width}}" + "".join(f"{v:14.4g}" for v in values))
+    for muscle, values in result.unit_muscles.items():
+        print(f"{'per N of ' + muscle:<{width}}" + "".join(f"{v:14.4g}" for v in values))
+    if args.output:
+        from .studies.figures import pyplot, save
+
+        plt = pyplot()
+        fig, axis = plt.subplots(figsize=(7, 4))
+        sources = result.sources()
+        index = np.arange(len(result.coordinates))
+        width_bar = 0.8 / len(sources)
+        for k, (source, values) in enumerate(sources.items()):
+            axis.bar(index + k * width_bar, values, width_bar, label=source)
+        axis.set_xticks(index + 0.4 - width_bar / 2, result.coordinates)
+        axis.set_ylabel("induced joint acceleration (rad/s²)")
+        axis.axhline(0, color="k", lw=0.8)
+        axis.legend(fontsize=8)
+        directory = Path(args.output)
+        directory.mkdir(parents=True, exist_ok=True)
+        print(save(fig, directory, f"{compiled.name}_induced_accelerations"))
 
 
 def _knockout(args: argparse.Namespace):
@@ -189,6 +232,14 @@ def parser() -> argparse.ArgumentParser:
     simulate.add_argument("-o", "--output", required=True, help="CSV file")
     _add_knockout_options(simulate)
     simulate.set_defaults(run=_simulate)
+
+    induced = commands.add_parser("induced-accelerations",
+                                  help="accelerations each muscle, gravity, velocity and input induces at a state")
+    induced.add_argument("spec")
+    induced.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                         help="a parameter or the state's joint angle/speed (knee.angle=0.3)")
+    induced.add_argument("-o", "--output", help="directory for a figure (PNG, SVG)")
+    induced.set_defaults(run=_induced)
 
     reproduce = commands.add_parser("reproduce", help="reproduce one of the chapter's studies")
     reproduce.add_argument("study", choices=("preflex", "zajac-gordon", "muscle"))

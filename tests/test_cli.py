@@ -82,3 +82,12 @@ def test_reproduce_zajac_gordon(tmp_path, capsys):
     assert "eqs. 10.2–10.3" in report and "**agrees**" in report
     assert (tmp_path / "zajac_gordon.png").stat().st_size > 10_000
     assert (tmp_path / "zajac_gordon.svg").is_file()
+
+
+def test_induced_accelerations_command(tmp_path, capsys):
+    spec = str(bundled_spec("zajac_gordon_3seg_soleus"))
+    assert main(["induced-accelerations", spec, "--set", "knee.angle=0.4", "-o", str(tmp_path)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    soleus = next(line for line in lines if line.startswith("muscle soleus")).split()
+    assert float(soleus[2]) > 0 and float(soleus[3]) < 0   # extends the ankle and the knee
+    assert (tmp_path / "zajac_gordon_3seg_soleus_induced_accelerations.png").stat().st_size > 5_000
