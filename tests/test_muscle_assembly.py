@@ -186,3 +186,29 @@ def test_tendon_equilibrium_that_does_not_exist_names_the_muscle():
     assert model.muscle("m", short)["path_length"] == pytest.approx(0.09)
     with pytest.raises(ModelError, match="no tendon equilibrium found for m.fascicle_length"):
         model.tendon_equilibrium(short)
+
+
+def test_virtual_muscle_fast_fibers_sag():
+    isometric = BASE.split("[[segments]]\nname = \"lever\"")[0] + """
+[[muscles]]
+name = "m"
+prescribed = true
+max_isometric_force = 100.0
+optimal_fascicle_length = 0.05
+max_fascicle_length = 0.065
+initial_fascicle_length = 1.0
+properties = "III"
+parameter_set = "human_fast"
+activation = { type = "virtual_muscle" }
+"""
+    model = nmsgen.derive(nmsgen.parse_spec(isometric, "fast.toml")).compile()
+    names = model.state_names
+    assert "m.S" in names and "m.Y" not in names          # fast fibers sag, they do not yield
+    trajectory = model.simulate(1.5, 0.5, inputs={"m.firing_rate": 1.5}, rtol=1e-10, atol=1e-12)
+    p = FIBER_SETS["human_fast"]
+    sag = trajectory.states[:, names.index("m.S")]
+    assert sag[-1] == pytest.approx(p["aS2"], rel=1e-4)   # f_eff > 0.1: S relaxes to aS2 (time constant TS)
+    effective = trajectory.states[-1, names.index("m.f_eff")]
+    expected = 1 - math.exp(-(p["aS2"] * effective / (p["af"] * p["nf0"])) ** p["nf0"])
+    out = model.muscle("m", trajectory.states[-1], model.input_vector({"m.firing_rate": 1.5}))
+    assert out["activation"] == pytest.approx(expected, rel=1e-9)
