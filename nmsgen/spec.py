@@ -24,13 +24,14 @@ _IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 class Position:
     """A point fixed in a segment's body frame (m).
 
-    ``kind`` is ``"distal"`` (the segment's far end, ``[length, 0]``, following the length
-    parameter), ``"axial"`` (``[x, 0]``) or ``"xy"`` (``[x, y]``).
+    ``kind`` is ``"distal"`` (the segment's far end, ``[length, 0, 0]``, following the length
+    parameter), ``"axial"`` (``[x, 0, 0]``), ``"xy"`` (``[x, y, 0]``) or ``"xyz"``.
     """
 
-    kind: Literal["distal", "axial", "xy"]
+    kind: Literal["distal", "axial", "xy", "xyz"]
     x: float = 0.0
     y: float = 0.0
+    z: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -42,7 +43,7 @@ class Segment:
     mass: float | None
     width: float | None
     com: Position | None
-    inertia: float | None
+    inertia: float | tuple[float, ...] | None   # Izz, or (Ixx, Iyy, Izz), or (Ixx, Iyy, Izz, Ixy, Iyz, Ixz)
     fixed: bool
     origin: tuple[float, float]
     angle: float
@@ -50,16 +51,52 @@ class Segment:
 
 
 @dataclass(frozen=True)
+class Coordinate:
+    """One rotational degree of freedom: a rotation about ``axis`` (``x``, ``y`` or ``z``) of the
+    frame reached by the joint's previous rotations (a body-fixed sequence). Angles in rad,
+    ``range`` is ``(minimum, maximum)`` or ``None``."""
+
+    name: str
+    axis: str
+    initial_angle: float
+    range: tuple[float, float] | None
+
+
+@dataclass(frozen=True)
+class JointLimit:
+    """A passive joint-limit torque, off inside the range of motion and stiff beyond it:
+    ``stiffness`` (N m/rad), ``damping`` (N m s/rad), ``transition`` (rad) of the smooth onset."""
+
+    stiffness: float
+    damping: float
+    transition: float
+
+
+@dataclass(frozen=True)
 class Joint:
-    """A revolute joint; angles in rad, ``range`` is ``(minimum, maximum)`` or ``None``."""
+    """A joint of 1–3 rotational degrees of freedom (``coordinates``, in sequence)."""
 
     name: str
     parent: str
     child: str
     location: Position
-    initial_angle: float
-    range: tuple[float, float] | None
+    coordinates: tuple[Coordinate, ...]
+    limit: JointLimit | None
     source: str
+
+    @property
+    def axes(self) -> tuple[str, ...]:
+        return tuple(c.axis for c in self.coordinates)
+
+    @property
+    def initial_angle(self) -> float:
+        """The initial angle of a single-axis joint (rad)."""
+        return self.coordinates[0].initial_angle
+
+    @property
+    def range(self) -> tuple[float, float] | None:
+        """The range of motion of a single-axis joint (rad)."""
+        return self.coordinates[0].range
 
 
 @dataclass(frozen=True)
@@ -106,6 +143,23 @@ class Spec:
     points: tuple[NamedPoint, ...]
     forces: tuple[PointForce, ...]
     muscles: tuple[Muscle, ...] = ()
+
+    @property
+    def coordinates(self) -> tuple[Coordinate, ...]:
+        """Every joint's degrees of freedom, joints in topological order."""
+        return tuple(c for j in self.joints for c in j.coordinates)
+
+    @property
+    def spatial(self) -> bool:
+        """True when the model leaves the x–y plane (a joint axis other than z, a point off the
+        plane, or a full inertia tensor)."""
+        def off_plane(position: Position | None) -> bool:
+            return position is not None and position.kind == "xyz" and position.z != 0.0
+
+        return (any(j.axes != ("z",) or off_plane(j.location) for j in self.joints)
+                or any(isinstance(s.inertia, tuple) or off_plane(s.com) for s in self.segments)
+                or any(off_plane(p.position) for p in self.point_masses + self.points)
+                or any(any(v.z for v in m.path) for m in self.muscles))
 
     @property
     def base(self) -> Segment:
@@ -265,6 +319,20 @@ class _Validator:
             raise self.fail(field, f"{what} must be positive, got {number:g}")
         return number
 
+    def inertia(self, value: Any, field: str) -> float | tuple[float, ...]:
+        """Izz (planar), principal (Ixx, Iyy, Izz) or (Ixx, Iyy, Izz, Ixy, Iyz, Ixz), kg m² about the
+        centre of mass in the segment's frame."""
+        if not isinstance(value, list):
+            return self.positive(value, field, "moment of inertia")
+        if len(value) not in (3, 6):
+            raise self.fail(field, f"give Izz, [Ixx, Iyy, Izz] or [Ixx, Iyy, Izz, Ixy, Iyz, Ixz], got {len(value)} numbers")
+        numbers = tuple(self.number(v, f"{field}[{k}]") for k, v in enumerate(value))
+        xx, yy, zz = numbers[:3]
+        if min(xx, yy, zz) <= 0 or xx + yy < zz or yy + zz < xx or zz + xx < yy:
+            raise self.fail(field, "the principal moments must be positive and satisfy the triangle inequality "
+                                   f"(Ixx + Iyy >= Izz, ...), got {xx:g}, {yy:g}, {zz:g}")
+        return numbers
+
     def string(self, value: Any, field: str) -> str:
         if not isinstance(value, str):
             raise self.fail(field, f"must be a string, got {_type_name(value)}")
@@ -280,7 +348,7 @@ class _Validator:
 
     def pair(self, value: Any, field: str) -> tuple[float, float]:
         if not isinstance(value, list) or len(value) != 2:
-            raise self.fail(field, f"must be a list of two numbers, got {value!r}")
+            raise self.fail(field, f"must be a list of two numbers ([x, y] or [x, y, z] for a position), got {value!r}")
         return self.number(value[0], f"{field}[0]"), self.number(value[1], f"{field}[1]")
 
     def position(self, value: Any, field: str) -> Position:
@@ -288,6 +356,9 @@ class _Validator:
             return Position("distal")
         if isinstance(value, str):
             raise self.fail(field, f"the only named position is \"distal\", got '{value}'")
+        if isinstance(value, list) and len(value) == 3:
+            x, y, z = (self.number(v, f"{field}[{k}]") for k, v in enumerate(value))
+            return Position("xyz", x, y, z)
         if isinstance(value, list):
             x, y = self.pair(value, field)
             return Position("xy", x, y)
@@ -375,7 +446,7 @@ class _Validator:
                 return names
 
             a, b = chain(origin), chain(insertion)
-            return tuple(j.name for j in joints if (j.name in a) != (j.name in b))
+            return tuple(c.name for j in joints if (j.name in a) != (j.name in b) for c in j.coordinates)
 
         muscles = tuple(
             validate_muscle(self, item, field, claim, segment_names, crossed)
@@ -411,10 +482,7 @@ class _Validator:
             width = self.number(entry["width"], _join(field, "width"))
             if width < 0:
                 raise self.fail(_join(field, "width"), f"width must be >= 0, got {width:g}")
-        inertia = (
-            self.positive(entry["inertia"], _join(field, "inertia"), "moment of inertia")
-            if "inertia" in entry else None
-        )
+        inertia = self.inertia(entry["inertia"], _join(field, "inertia")) if "inertia" in entry else None
         com = self.position(entry["com"], _join(field, "com")) if "com" in entry else None
         origin = self.pair(entry["origin"], _join(field, "origin")) if "origin" in entry else (0.0, 0.0)
         angle = self.angle(entry, field, "angle", 0.0)
@@ -425,13 +493,26 @@ class _Validator:
         field = self.labelled(item, field)
         entry = self.table(
             item, field, {"name", "parent", "child"},
-            {"type", "location", "initial_angle", "initial_angle_deg", "range", "range_deg", "source"},
+            {"type", "axes", "coordinates", "location", "initial_angle", "initial_angle_deg", "range", "range_deg",
+             "limit_stiffness", "limit_damping", "limit_transition_deg", "source"},
         )
         name = self.identifier(entry["name"], _join(field, "name"))
         claim(name, _join(field, "name"))
         kind = self.string(entry.get("type", "revolute"), _join(field, "type"))
-        if kind != "revolute":
-            raise self.fail(_join(field, "type"), f"planar models support only 'revolute' joints, got '{kind}'")
+        counts = {"revolute": 1, "hinge": 1, "universal": 2, "spherical": 3}
+        if kind not in counts:
+            raise self.fail(_join(field, "type"), f"unknown joint type '{kind}'; choose from {', '.join(counts)}")
+        if "axes" in entry:
+            axes = entry["axes"]
+            if not isinstance(axes, list) or any(a not in ("x", "y", "z") for a in axes):
+                raise self.fail(_join(field, "axes"), f"must be a list of \"x\", \"y\", \"z\", got {axes!r}")
+        elif counts[kind] == 1:
+            axes = ["z"]
+        else:
+            raise self.fail(_join(field, "axes"), f"missing: a {kind} joint needs its {counts[kind]} rotation axes "
+                                                  "(a body-fixed sequence, e.g. [\"z\", \"x\", \"y\"])")
+        if len(axes) != counts[kind]:
+            raise self.fail(_join(field, "axes"), f"a {kind} joint has {counts[kind]} axes, got {len(axes)}")
         parent = self.identifier(entry["parent"], _join(field, "parent"))
         child = self.identifier(entry["child"], _join(field, "child"))
         for key, value in (("parent", parent), ("child", child)):
@@ -442,16 +523,79 @@ class _Validator:
         location = (
             self.position(entry["location"], _join(field, "location")) if "location" in entry else Position("distal")
         )
-        angle_range = self.angle_range(entry, field)
-        initial = self.angle(entry, field, "initial_angle", 0.0)
-        if angle_range is not None and not angle_range[0] <= initial <= angle_range[1]:
-            raise self.fail(
-                _join(field, "initial_angle"),
-                f"initial angle {math.degrees(initial):g}° lies outside the range of motion "
-                f"[{math.degrees(angle_range[0]):g}°, {math.degrees(angle_range[1]):g}°]",
+        n = len(axes)
+        if "coordinates" in entry:
+            names = entry["coordinates"]
+            if not isinstance(names, list) or len(names) != n:
+                raise self.fail(_join(field, "coordinates"), f"must list {n} coordinate names, got {names!r}")
+            names = [self.identifier(c, f"{_join(field, 'coordinates')}[{k}]") for k, c in enumerate(names)]
+        elif n == 1:
+            names = [name]
+        else:
+            names = [f"{name}_{axis}" if axes.count(axis) == 1 else f"{name}_{axis}{k}" for k, axis in enumerate(axes)]
+        for k, coordinate in enumerate(names):
+            if coordinate != name:
+                claim(coordinate, f"{_join(field, 'coordinates')}[{k}]")
+        initials = self.per_axis_angles(entry, field, n)
+        ranges = self.per_axis_ranges(entry, field, n)
+        coordinates = []
+        for k in range(n):
+            where = _join(field, "initial_angle") + (f"[{k}]" if n > 1 else "")
+            if ranges[k] is not None and not ranges[k][0] <= initials[k] <= ranges[k][1]:
+                raise self.fail(
+                    where, f"initial angle {math.degrees(initials[k]):g}° lies outside the range of motion "
+                           f"[{math.degrees(ranges[k][0]):g}°, {math.degrees(ranges[k][1]):g}°]",
+                )
+            coordinates.append(Coordinate(names[k], axes[k], initials[k], ranges[k]))
+        limit = None
+        if "limit_stiffness" in entry:
+            if any(r is None for r in ranges):
+                raise self.fail(_join(field, "limit_stiffness"), "a joint limit needs a range of motion for every axis")
+            limit = JointLimit(
+                self.positive(entry["limit_stiffness"], _join(field, "limit_stiffness"), "limit stiffness"),
+                self.number(entry.get("limit_damping", 0.0), _join(field, "limit_damping")),
+                math.radians(self.positive(entry.get("limit_transition_deg", 2.0), _join(field, "limit_transition_deg"),
+                                           "limit transition")),
             )
+            if limit.damping < 0:
+                raise self.fail(_join(field, "limit_damping"), f"must be >= 0, got {limit.damping:g}")
+        elif "limit_damping" in entry or "limit_transition_deg" in entry:
+            raise self.fail(_join(field, "limit_stiffness"), "missing: limit_damping and limit_transition_deg need it")
         source = self.string(entry.get("source", ""), _join(field, "source"))
-        return Joint(name, parent, child, location, initial, angle_range, source)
+        return Joint(name, parent, child, location, tuple(coordinates), limit, source)
+
+    def per_axis_angles(self, entry: dict, field: str, n: int) -> list[float]:
+        """initial_angle(_deg): a number for one axis, a list of n numbers for several."""
+        if n == 1:
+            return [self.angle(entry, field, "initial_angle", 0.0)]
+        if "initial_angle" in entry and "initial_angle_deg" in entry:
+            raise self.fail(_join(field, "initial_angle"), "give either 'initial_angle' (rad) or 'initial_angle_deg', not both")
+        for key, scale in (("initial_angle", 1.0), ("initial_angle_deg", math.pi / 180.0)):
+            if key in entry:
+                values = entry[key]
+                if not isinstance(values, list) or len(values) != n:
+                    raise self.fail(_join(field, key), f"must list {n} angles, one per axis, got {values!r}")
+                return [self.number(v, f"{_join(field, key)}[{k}]") * scale for k, v in enumerate(values)]
+        return [0.0] * n
+
+    def per_axis_ranges(self, entry: dict, field: str, n: int) -> list[tuple[float, float] | None]:
+        if n == 1:
+            return [self.angle_range(entry, field)]
+        if "range" in entry and "range_deg" in entry:
+            raise self.fail(_join(field, "range"), "give either 'range' (rad) or 'range_deg', not both")
+        for key, scale in (("range", 1.0), ("range_deg", math.pi / 180.0)):
+            if key in entry:
+                values = entry[key]
+                if not isinstance(values, list) or len(values) != n:
+                    raise self.fail(_join(field, key), f"must list {n} [minimum, maximum] pairs, one per axis")
+                ranges = []
+                for k, value in enumerate(values):
+                    lo, hi = self.pair(value, f"{_join(field, key)}[{k}]")
+                    if lo >= hi:
+                        raise self.fail(f"{_join(field, key)}[{k}]", f"minimum ({lo:g}) must be less than maximum ({hi:g})")
+                    ranges.append((lo * scale, hi * scale))
+                return ranges
+        return [None] * n
 
     def tree_order(self, joints: tuple[Joint, ...], segments: tuple[Segment, ...]) -> tuple[Joint, ...]:
         """Check that the joints form a tree rooted at the base; return them parents first."""

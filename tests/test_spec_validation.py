@@ -100,12 +100,12 @@ BAD = [
     (replace('point = "foot"', 'point = "hand"'), "forces[0] (push).point", "no named point 'hand'"),
     (replace('width = 0.05', 'width = true'), "segments[1] (upper).width", "must be a number"),
     (replace('position = "distal"', 'position = "middle"'), "points[0] (foot).position", "the only named position"),
-    (replace('position = "distal"', 'position = [1, 2, 3]'), "points[0] (foot).position", "list of two numbers"),
+    (replace('position = "distal"', 'position = [1, 2, 3, 4]'), "points[0] (foot).position", "list of two numbers"),
     (replace('width = 0.05', 'width = 0.05\norigin = [0, 0]'), "segments[1] (upper).origin", "only the fixed base"),
     (replace('[model]', '[modle]'), "modle", "unknown key"),
     (replace('name = "two_link"', 'name = "two_link"\ngravity = -9.81'), "model.gravity", "must be >= 0"),
     (replace('inertia = 0.01', ''), "segments[2] (lower)", "give 'width'"),
-    (replace('name = "knee"', 'name = "knee"\ntype = "prismatic"'), "joints[1] (knee).type", "only 'revolute'"),
+    (replace('name = "knee"', 'name = "knee"\ntype = "prismatic"'), "joints[1] (knee).type", "unknown joint type 'prismatic'"),
     ("[model\nname = 1", "", "not valid TOML"),
 ]
 
