@@ -158,9 +158,10 @@ def generate_module(model: SymbolicModel) -> str:
     ) + "]"
     forcing = "[" + ", ".join(take(n)) + "]"
     point_outputs = []
-    for _ in model.points:
-        position, velocity, jacobian = take(2), take(2), take(2 * n)
-        rows = ["[" + ", ".join(jacobian[k * n:(k + 1) * n]) + "]" for k in range(2)]
+    for point in model.points.values():
+        dimension = len(point.position)
+        position, velocity, jacobian = take(dimension), take(dimension), take(dimension * n)
+        rows = ["[" + ", ".join(jacobian[k * n:(k + 1) * n]) + "]" for k in range(dimension)]
         point_outputs.append(f"([{', '.join(position)}], [{', '.join(velocity)}], [{', '.join(rows)}])")
     kinetic, potential = take(2)
     state_rates = "[" + ", ".join(take(len(model.muscle_states))) + "]"
@@ -186,7 +187,7 @@ def generate_module(model: SymbolicModel) -> str:
         parameters=repr(model.parameter_names),
         parameter_defaults=repr(tuple(p.default for p in model.parameters)),
         initial_state=repr(model.initial_state()),
-        joint_ranges=repr(tuple(j.range for j in spec.joints)),
+        joint_ranges=repr(tuple(c.range for c in spec.coordinates)),
         points=repr(tuple(model.points)),
         body=body,
         mass_matrix=mass_matrix,

@@ -51,6 +51,7 @@ class ViaPoint:
     segment: str
     x: float
     y: float
+    z: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -204,8 +205,10 @@ def validate_muscle(v, item: Any, field: str, claim, segments: set[str], crossed
             segment = v.identifier(table["segment"], f"{where}.segment")
             if segment not in segments:
                 raise v.fail(f"{where}.segment", f"no segment named '{segment}'")
-            x, y = v.pair(table["position"], f"{where}.position")
-            via.append(ViaPoint(segment, x, y))
+            position = v.position(table["position"], f"{where}.position")
+            if position.kind not in ("xy", "xyz"):
+                raise v.fail(f"{where}.position", "must be [x, y] or [x, y, z] in the segment's frame (m)")
+            via.append(ViaPoint(segment, position.x, position.y, position.z))
         path = tuple(via)
         origin, insertion = via[0].segment, via[-1].segment
     else:

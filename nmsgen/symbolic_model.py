@@ -77,7 +77,8 @@ class SymbolicModel:
 
     @property
     def joint_names(self) -> tuple[str, ...]:
-        return tuple(j.name for j in self.spec.joints)
+        """The coordinates' names (a single-axis joint's coordinate is named after the joint)."""
+        return tuple(c.name for c in self.spec.coordinates)
 
     @property
     def input_names(self) -> tuple[str, ...]:
@@ -92,7 +93,7 @@ class SymbolicModel:
 
     def initial_state(self) -> tuple[float, ...]:
         """The spec's initial joint angles (rad), zero speeds, then the muscle states' initial values."""
-        return (tuple(j.initial_angle for j in self.spec.joints) + (0.0,) * len(self.speeds)
+        return (tuple(c.initial_angle for c in self.spec.coordinates) + (0.0,) * len(self.speeds)
                 + self.muscle_state_initial)
 
     def latex(self, expression: sympy.Basic) -> str:
@@ -121,8 +122,36 @@ def load(path: str | Path) -> SymbolicModel:
 
 
 def derive(spec: Spec) -> SymbolicModel:
-    """Derive the equations of motion of ``spec`` by Kane's method (:mod:`nmsgen.kane`)."""
+    """Derive the equations of motion of ``spec`` by Kane's method: term by term for planar
+    models (:mod:`nmsgen.kane`), with SymPy's ``KanesMethod`` for spatial ones (:mod:`nmsgen.spatial`)."""
+    if spec.spatial:
+        from .spatial import derive_spatial
+
+        return derive_spatial(spec)
     return _Derivation(spec).model()
+
+
+def limit_torques(derivation, spec: Spec) -> list[sympy.Expr]:
+    """The passive joint-limit torque of every coordinate (zero where a joint has no limit)."""
+    from .joint_limits import limit_torque
+
+    torques = []
+    index = 0
+    for joint in spec.joints:
+        for coordinate in joint.coordinates:
+            if joint.limit is None:
+                torques.append(sympy.S.Zero)
+            else:
+                name = coordinate.name
+                torques.append(limit_torque(
+                    derivation.coordinates[index], derivation.speeds[index],
+                    derivation.parameter(name, "range_min", r"q_{min}", coordinate.range[0]),
+                    derivation.parameter(name, "range_max", r"q_{max}", coordinate.range[1]),
+                    derivation.parameter(joint.name, "limit_stiffness", "k", joint.limit.stiffness),
+                    derivation.parameter(joint.name, "limit_damping", "c", joint.limit.damping),
+                    derivation.parameter(joint.name, "limit_transition", "s", joint.limit.transition)))
+            index += 1
+    return torques
 
 
 class _Derivation:
@@ -155,19 +184,19 @@ class _Derivation:
 
     @property
     def joint_names(self) -> tuple[str, ...]:
-        return tuple(j.name for j in self.spec.joints)
+        return tuple(c.name for c in self.spec.coordinates)
 
     def symbol(self, name: str, letter: str, owner: str, extra: str = "") -> sympy.Symbol:
         return ModelSymbol(name, subscripted(letter, owner, extra))
 
-    def via_point_position(self, segment: str, x: sympy.Expr, y: sympy.Expr) -> sympy.Matrix:
+    def via_point_position(self, segment: str, x: sympy.Expr, y: sympy.Expr, z: sympy.Expr) -> sympy.Matrix:
         return position(self.tree, self.world_point(segment, Arm(segment, x, y)))
 
-    def joint_index(self, joint: str) -> int:
-        return self.spec.joints.index(next(j for j in self.spec.joints if j.name == joint))
+    def joint_index(self, coordinate: str) -> int:
+        return [c.name for c in self.spec.coordinates].index(coordinate)
 
-    def initial_angle(self, joint: str) -> float:
-        return self.spec.joints[self.joint_index(joint)].initial_angle
+    def initial_angle(self, coordinate: str) -> float:
+        return self.spec.coordinates[self.joint_index(coordinate)].initial_angle
 
     def at_initial_state(self, expression: sympy.Expr) -> float:
         values = {p.symbol: p.default for p in self.table.parameters()}
@@ -254,8 +283,10 @@ class _Derivation:
         muscle_forces = {
             ModelSymbol(f"{name}.force", subscripted("F", name)): model.force for name, model in muscles.items()
         }
+        limits = limit_torques(self, spec)
         generalized = [
-            torque + sympy.Add(*(model.moment_arms[i] * symbol for symbol, model in zip(muscle_forces, muscles.values())))
+            torque + limits[i]
+            + sympy.Add(*(model.moment_arms[i] * symbol for symbol, model in zip(muscle_forces, muscles.values())))
             for i, torque in enumerate(torques)
         ]
         muscle_inputs = tuple(symbol for model in muscles.values() for symbol in model.inputs)

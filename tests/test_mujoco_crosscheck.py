@@ -84,3 +84,46 @@ def test_chapter_arm_recoil_matches_mujoco(direction):
     assert np.abs(trajectory.angles - reference).max() <= 1e-6
     assert np.abs(trajectory.point_path("hand") - hand_position(reference)).max() <= 1e-6
     assert np.abs(trajectory.point_path("hand")[-1] - [0.45, -0.45]).max() > 0.05  # it really moved
+
+
+def _box(mass, length, width):
+    transverse = mass * (length**2 + width**2) / 12
+    return mass * width**2 / 6, transverse, transverse
+
+
+@pytest.mark.parametrize("name", ["double", "spherical"])
+def test_spatial_pendulums_match_mujoco(name):
+    """3-D double pendulum (hinge + universal joint) and a spherical-joint pendulum with a full
+    inertia tensor; MuJoCo composes a body's joints in the order listed, like our body-fixed
+    sequences."""
+    from test_spatial import DOUBLE, SPHERICAL
+
+    import nmsgen
+
+    text = {"double": DOUBLE, "spherical": SPHERICAL}[name]
+    ours = nmsgen.derive(nmsgen.parse_spec(text, f"{name}.toml")).compile()
+    x0 = np.array(ours.initial_state)
+    x0[ours.n_coordinates:] = [0.5, -1.0, 2.0]
+    trajectory = ours.simulate(1.0, 0.05, x0=x0, rtol=1e-12, atol=1e-12)
+    option = f'<option timestep="{TIMESTEP}" integrator="RK4" gravity="0 -9.81 0"/>'
+    if name == "double":
+        bxx, byy, bzz = _box(0.7, 0.3, 0.04)
+        body = ('<body name="a" pos="0.1 0 0"><joint name="j1" type="hinge" axis="0 0 1"/>'
+                '<inertial pos="0.2 0 0" mass="1" diaginertia="0.002 0.015 0.014"/>'
+                '<body name="b" pos="0.4 0 0"><joint name="j2_y" type="hinge" axis="0 1 0"/>'
+                '<joint name="j2_z" type="hinge" axis="0 0 1"/>'
+                f'<inertial pos="0.15 0 0" mass="0.7" diaginertia="{bxx} {byy} {bzz}"/></body></body>')
+    else:
+        body = ('<body name="bob" pos="0.05 0 0"><joint name="z" type="hinge" axis="0 0 1"/>'
+                '<joint name="x" type="hinge" axis="1 0 0"/><joint name="y" type="hinge" axis="0 1 0"/>'
+                '<inertial pos="0.25 0 0" mass="1.3" fullinertia="0.004 0.03 0.028 0.0005 0.0002 0.0"/></body>')
+    model = mujoco.MjModel.from_xml_string(f"<mujoco>{option}<worldbody>{body}</worldbody></mujoco>")
+    data = mujoco.MjData(model)
+    data.qpos[:] = x0[:3]
+    data.qvel[:] = x0[3:]
+    angles = [data.qpos.copy()]
+    for _ in range(20):
+        for _ in range(round(0.05 / TIMESTEP)):
+            mujoco.mj_step(model, data)
+        angles.append(data.qpos.copy())
+    assert np.abs(trajectory.angles - np.array(angles)).max() <= 1e-6

@@ -1,0 +1,224 @@
+"""Stage 2 for spatial models: Kane's method with SymPy's ``KanesMethod`` (sympy.physics.mechanics).
+
+Segments have a full inertia tensor and move in 3-D; a joint rotates its child by a body-fixed
+sequence of 1–3 rotations about the x, y or z axes of the frame its previous rotations reached
+(hinge, universal, spherical), each rotation one coordinate q with speed u = q̇. Gravity is
+along −y, as in planar models (:mod:`nmsgen.conventions`), so a planar model is the special case
+of z-axis hinges. Generalized forces conjugate to the coordinates (joint torques, limit torques,
+muscles' r F) are added to Kane's forcing directly; gravity and point forces (inputs
+``<force>.x, .y, .z``, N, world frame) enter as loads. The result is the same
+:class:`~nmsgen.symbolic_model.SymbolicModel` as for planar models, with M and f from
+``KanesMethod`` (its evaluation program has no intermediate assignments).
+"""
+from __future__ import annotations
+
+import math
+from types import MappingProxyType
+
+import sympy
+from sympy.physics import mechanics as me
+
+from . import kane, recursive
+from .conventions import FORCE_COMPONENTS, TORQUE_SUFFIX
+from .errors import ModelError
+from .kinematics import Arm, WorldPoint
+from .muscle import assembly
+from .parameters import ModelSymbol, ParameterTable, subscripted
+from .spec import Position, Spec
+from .symbolic_model import PointKinematics, SymbolicModel, _exact_angle, limit_torques
+
+SPATIAL_FORCE_COMPONENTS = FORCE_COMPONENTS + ("z",)
+
+
+class _SpatialDerivation:
+    def __init__(self, spec: Spec) -> None:
+        self.spec = spec
+        self.table = ParameterTable()
+        coordinates = spec.coordinates
+        self.q = tuple(ModelSymbol(f"q_{c.name}", subscripted("q", c.name)) for c in coordinates)
+        self.u = tuple(ModelSymbol(f"u_{c.name}", subscripted("u", c.name)) for c in coordinates)
+        self._q = [me.dynamicsymbols(f"q{k}") for k in range(len(coordinates))]
+        self._u = [me.dynamicsymbols(f"u{k}") for k in range(len(coordinates))]
+        self.world = me.ReferenceFrame("N")
+        self.origin = me.Point("O")
+        self.origin.set_vel(self.world, 0)
+        base = spec.base
+        base_frame = self.world.orientnew("B", "Axis", [_exact_angle(base.angle), self.world.z])
+        base_origin = self.origin.locatenew("Bo", base.origin[0] * self.world.x + base.origin[1] * self.world.y)
+        base_origin.set_vel(self.world, 0)
+        self.frames = {base.name: base_frame}
+        self.origins = {base.name: base_origin}
+        index = 0
+        for joint in spec.joints:
+            parent = self.frames[joint.parent]
+            location = self.vector(joint.location, joint.parent, joint.name, "location", parent)
+            point = self.origins[joint.parent].locatenew(f"J_{joint.name}", location)
+            point.v2pt_theory(self.origins[joint.parent], self.world, parent)
+            frame = parent
+            for k, coordinate in enumerate(joint.coordinates):
+                axis = getattr(frame, coordinate.axis)
+                child = frame.orientnew(f"F_{joint.name}_{k}", "Axis", [self._q[index], axis])
+                child.set_ang_vel(frame, self._u[index] * axis)
+                frame = child
+                index += 1
+            self.frames[joint.child] = frame
+            self.origins[joint.child] = point
+        self._to_model = {**dict(zip(self._q, self.q)), **dict(zip(self._u, self.u)),
+                          **{q.diff(): u for q, u in zip(self._q, self.u)}}
+
+    # -- the context muscles are built in (nmsgen.muscle.assembly.Context) -----------------------
+
+    @property
+    def coordinates(self):
+        return self.q
+
+    @property
+    def speeds(self):
+        return self.u
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(c.name for c in self.spec.coordinates)
+
+    def parameter(self, owner: str, quantity: str, letter: str, default: float) -> sympy.Symbol:
+        return self.table.symbol(f"{owner}.{quantity}", letter, owner, default)
+
+    def symbol(self, name: str, letter: str, owner: str, extra: str = "") -> sympy.Symbol:
+        return ModelSymbol(name, subscripted(letter, owner, extra))
+
+    def joint_index(self, coordinate: str) -> int:
+        return list(self.joint_names).index(coordinate)
+
+    def initial_angle(self, coordinate: str) -> float:
+        return self.spec.coordinates[self.joint_index(coordinate)].initial_angle
+
+    def model_expression(self, expression) -> sympy.Expr:
+        return sympy.sympify(expression).xreplace(self._to_model)
+
+    def via_point_position(self, segment: str, x, y, z) -> sympy.Matrix:
+        frame = self.frames[segment]
+        point = self.origins[segment].locatenew("via", x * frame.x + y * frame.y + z * frame.z)
+        return sympy.Matrix(point.pos_from(self.origin).to_matrix(self.world)).applyfunc(self.model_expression)
+
+    def at_initial_state(self, expression: sympy.Expr) -> float:
+        values = {p.symbol: p.default for p in self.table.parameters()}
+        values.update({q: c.initial_angle for q, c in zip(self.q, self.spec.coordinates)})
+        return float(expression.xreplace(values))
+
+    # -- geometry and inertia -------------------------------------------------------------------
+
+    def length(self, segment: str) -> sympy.Symbol:
+        return self.parameter(segment, "length", "l", self.spec.segment(segment).length)
+
+    def vector(self, place: Position, segment: str, owner: str, quantity: str, frame: me.ReferenceFrame):
+        """A segment-fixed vector (m); its numbers become parameters (zeros stay structural)."""
+        if place.kind == "distal":
+            return self.length(segment) * frame.x
+        if place.kind == "axial":
+            return self.parameter(owner, quantity, "d", place.x) * frame.x
+        result = self.parameter(owner, f"{quantity}_x", "x", place.x) * frame.x
+        result += self.parameter(owner, f"{quantity}_y", "y", place.y) * frame.y
+        if place.kind == "xyz":
+            result += self.parameter(owner, f"{quantity}_z", "z", place.z) * frame.z
+        return result
+
+    def inertia(self, segment, frame, mass):
+        name = segment.name
+        if isinstance(segment.inertia, tuple):
+            keys = ("xx", "yy", "zz", "xy", "yz", "xz")[:len(segment.inertia)]
+            values = [self.parameter(name, f"inertia_{k}", f"I_{{{k}}}", v) for k, v in zip(keys, segment.inertia)]
+            return me.inertia(frame, *values)
+        if segment.inertia is not None:
+            raise ModelError(f"{self.spec.file}: segments ({name}).inertia: a spatial model needs [Ixx, Iyy, Izz] "
+                             "(or the six components), not only Izz")
+        # A box of length L and square section w x w, the long axis along x.
+        length, width = self.length(name), self.parameter(name, "width", "w", segment.width)
+        transverse = mass * (length**2 + width**2) / 12
+        return me.inertia(frame, mass * width**2 / 6, transverse, transverse)
+
+    def model(self) -> SymbolicModel:
+        spec, world = self.spec, self.world
+        gravity = self.table.symbol("gravity", "g", "", spec.gravity)
+        bodies, loads, body_records = [], [], []
+        potential = sympy.S.Zero
+        for joint in spec.joints:
+            segment = spec.segment(joint.child)
+            frame, origin = self.frames[segment.name], self.origins[segment.name]
+            mass = self.parameter(segment.name, "mass", "m", segment.mass)
+            offset = (self.length(segment.name) / 2 * frame.x if segment.com is None
+                      else self.vector(segment.com, segment.name, segment.name, "com", frame))
+            centre = origin.locatenew(f"C_{segment.name}", offset)
+            centre.v2pt_theory(origin, world, frame)
+            body = me.RigidBody(segment.name, centre, frame, mass, (self.inertia(segment, frame, mass), centre))
+            bodies.append(body)
+            loads.append((centre, -mass * gravity * world.y))
+            potential += mass * gravity * centre.pos_from(self.origin).dot(world.y)
+        for particle in spec.point_masses:
+            if spec.segment(particle.segment).fixed:
+                continue
+            frame, origin = self.frames[particle.segment], self.origins[particle.segment]
+            mass = self.parameter(particle.name, "mass", "m", particle.mass)
+            point = origin.locatenew(f"P_{particle.name}", self.vector(particle.position, particle.segment,
+                                                                       particle.name, "position", frame))
+            point.v2pt_theory(origin, world, frame)
+            bodies.append(me.Particle(particle.name, point, mass))
+            loads.append((point, -mass * gravity * world.y))
+            potential += mass * gravity * point.pos_from(self.origin).dot(world.y)
+        named = {}
+        for p in spec.points:
+            frame, origin = self.frames[p.segment], self.origins[p.segment]
+            point = origin.locatenew(f"N_{p.name}", self.vector(p.position, p.segment, p.name, "position", frame))
+            point.v2pt_theory(origin, world, frame)
+            named[p.name] = point
+        force_inputs = []
+        for force in spec.forces:
+            components = [ModelSymbol(f"{force.name}.{c}", subscripted("F", force.name, f",{c}"))
+                          for c in SPATIAL_FORCE_COMPONENTS]
+            force_inputs += components
+            loads.append((named[force.point], components[0] * world.x + components[1] * world.y
+                          + components[2] * world.z))
+        torques = tuple(ModelSymbol(f"{c.name}.{TORQUE_SUFFIX}", subscripted(r"\tau", c.name)) for c in spec.coordinates)
+        method = me.KanesMethod(world, q_ind=self._q, u_ind=self._u,
+                                kd_eqs=[q.diff() - u for q, u in zip(self._q, self._u)])
+        method.kanes_equations(bodies, loads)
+        mass_matrix = sympy.ImmutableMatrix(method.mass_matrix.applyfunc(self.model_expression))
+        muscles = {}
+        for muscle in spec.muscles:
+            try:
+                muscles[muscle.name] = assembly.build(muscle, self)
+            except (assembly.InitialStateError, KeyError) as error:
+                raise ModelError(f"{spec.file}: muscles ({muscle.name}): {error.args[0]}") from None
+        muscle_forces = {ModelSymbol(f"{name}.force", subscripted("F", name)): m.force for name, m in muscles.items()}
+        limits = limit_torques(self, spec)
+        generalized = sympy.Matrix([
+            torque + limits[i] + sympy.Add(*(m.moment_arms[i] * symbol for symbol, m in zip(muscle_forces, muscles.values())))
+            for i, torque in enumerate(torques)])
+        forcing = sympy.ImmutableMatrix(method.forcing.applyfunc(self.model_expression) + generalized)
+        points = {}
+        for name, point in named.items():
+            position = sympy.Matrix(point.pos_from(self.origin).to_matrix(world)).applyfunc(self.model_expression)
+            velocity = sympy.Matrix(point.vel(world).to_matrix(world)).applyfunc(self.model_expression)
+            points[name] = PointKinematics(name, sympy.ImmutableMatrix(position), sympy.ImmutableMatrix(velocity),
+                                           sympy.ImmutableMatrix(position.jacobian(self.q)))
+        kinetic = self.model_expression(sum((b.kinetic_energy(world) for b in bodies), sympy.S.Zero))
+        body_records = tuple(
+            kane.Body(b.name, b.name, b.mass, sympy.S.Zero, WorldPoint(b.name, (sympy.S.Zero, sympy.S.Zero),
+                                                                         (Arm(b.name, sympy.S.Zero, sympy.S.Zero),)))
+            for b in bodies)
+        return SymbolicModel(
+            spec=spec, coordinates=self.q, speeds=self.u,
+            inputs=torques + tuple(force_inputs) + tuple(s for m in muscles.values() for s in m.inputs),
+            parameters=self.table.parameters(), mass_matrix=mass_matrix, forcing=forcing,
+            points=MappingProxyType(points), bodies=body_records,
+            evaluation=recursive.Program((), mass_matrix, forcing),
+            kinetic_energy=kinetic, potential_energy=self.model_expression(potential),
+            muscles=MappingProxyType(muscles), muscle_forces=MappingProxyType(muscle_forces),
+            muscle_states=tuple(s for m in muscles.values() for s in m.states),
+            muscle_state_rates=sympy.ImmutableMatrix([r for m in muscles.values() for r in m.rates]),
+            muscle_state_initial=tuple(v for m in muscles.values() for v in m.initial),
+        )
+
+
+def derive_spatial(spec: Spec) -> SymbolicModel:
+    """Derive a spatial model (see the module docstring)."""
+    return _SpatialDerivation(spec).model()
