@@ -36,6 +36,7 @@ reproduce: $(INSTALLED)
 	$(BIN)/nmsgen reproduce preflex -o out/preflex
 	$(BIN)/nmsgen reproduce zajac-gordon -o out/zajac-gordon
 	$(BIN)/nmsgen reproduce muscle -o out/muscle
+	$(BIN)/nmsgen reproduce moment-arms -o out/moment-arms
 
 ## test: the fast test suite (pytest; cross-engine checks excluded)
 test: $(INSTALLED)

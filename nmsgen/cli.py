@@ -154,6 +154,23 @@ def _induced(args: argparse.Namespace) -> None:
         print(save(fig, directory, f"{compiled.name}_induced_accelerations"))
 
 
+def _moment_arms(args: argparse.Namespace) -> None:
+    from .studies.moment_arms import figure_sweep, sweep
+    from .symbolic_model import load
+
+    compiled = load(args.spec).compile()
+    result = sweep(compiled, args.muscle, args.joint, args.points)
+    print(f"moment arms (mm) of {args.muscle} as {args.joint} varies (other coordinates at their initial angles):")
+    print(f"{args.joint + ' (deg)':>16}" + "".join(f"{'about ' + c:>18}" for c in result.moment_arms))
+    for k, angle in enumerate(result.angles):
+        print(f"{np.degrees(angle):16.2f}" + "".join(f"{1e3 * arms[k]:18.3f}" for arms in result.moment_arms.values()))
+    if args.output:
+        directory = Path(args.output)
+        directory.mkdir(parents=True, exist_ok=True)
+        print(figure_sweep(result, directory, f"{compiled.name}_{args.muscle}_{args.joint}_moment_arms",
+                           f"{args.muscle}: moment arms vs {args.joint}"))
+
+
 def _knockout(args: argparse.Namespace):
     """The spec transform of the --knockout options (``None`` without any) and its description."""
     from .spec import knockout, parse_knockout
@@ -192,6 +209,10 @@ def _reproduce(args: argparse.Namespace) -> None:
 
         transform, description = _knockout(args)
         report = reproduce(args.output, transform, description)
+    elif args.study == "moment-arms":
+        from .studies.moment_arms import reproduce
+
+        report = reproduce(args.output)
     elif args.study == "muscle":
         from .studies.muscle import reproduce
 
@@ -241,8 +262,16 @@ def parser() -> argparse.ArgumentParser:
     induced.add_argument("-o", "--output", help="directory for a figure (PNG, SVG)")
     induced.set_defaults(run=_induced)
 
+    arms = commands.add_parser("moment-arms", help="a muscle's moment arms about every axis it crosses, swept over a joint")
+    arms.add_argument("spec")
+    arms.add_argument("--muscle", required=True)
+    arms.add_argument("--joint", required=True, help="the joint coordinate to sweep over its range of motion")
+    arms.add_argument("--points", type=int, default=19)
+    arms.add_argument("-o", "--output", help="directory for a figure (PNG, SVG)")
+    arms.set_defaults(run=_moment_arms)
+
     reproduce = commands.add_parser("reproduce", help="reproduce one of the chapter's studies")
-    reproduce.add_argument("study", choices=("preflex", "zajac-gordon", "muscle"))
+    reproduce.add_argument("study", choices=("preflex", "zajac-gordon", "muscle", "moment-arms"))
     reproduce.add_argument("-o", "--output", default="out", help="directory (default: out)")
     _add_knockout_options(reproduce)
     reproduce.set_defaults(run=_reproduce)
