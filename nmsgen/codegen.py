@@ -50,6 +50,10 @@ class _CasadiPrinter(PythonCodePrinter):
             result = f"ca.if_else({self._print(condition)}, {self._print(value)}, {result})"
         return result
 
+    def _print_conjugate(self, expr) -> str:  # noqa: N802
+        # Every model quantity is real; SymPy keeps conjugate() when it cannot prove that.
+        return self._print(expr.args[0])
+
     def _print_Max(self, expr: sympy.Max) -> str:  # noqa: N802
         return self._nested("ca.fmax", expr.args)
 

@@ -93,6 +93,7 @@ class _SpatialDerivation:
         return self.spec.coordinates[self.joint_index(coordinate)].initial_angle
 
     def model_expression(self, expression) -> sympy.Expr:
+        """The expression in the model's own (real) symbols instead of SymPy's dynamicsymbols."""
         return sympy.sympify(expression).xreplace(self._to_model)
 
     def via_point_position(self, segment: str, x, y, z) -> sympy.Matrix:

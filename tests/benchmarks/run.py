@@ -11,6 +11,7 @@
 7. The preflex study: cold (with derivation and compilation) and warm, and the same arm with
    OpenSim's Millard2012EquilibriumMuscle in a subprocess (``$NMSGEN_OPENSIM_PYTHON``: OpenSim
    4.6 bundles CasADi 3.7 and cannot share a process with casadi 3.8).
+8. Spatial models: derivation and compile time of a 6-segment chain and a 3-segment, 10-muscle leg.
 
 Timings are wall-clock medians of repeated runs on this machine; nothing here asserts a time.
 Results are printed and written to out/bench/results.json.
@@ -348,6 +349,62 @@ def section_preflex(opensim_python: str | None) -> dict:
     return results
 
 
+def spatial_chain_spec(links: int) -> str:
+    """A spatial chain: hinges alternating about z and y, uniform box segments."""
+    lines = ["[model]", 'name = "spatial_chain"', "", "[[segments]]", 'name = "base"', "length = 0.1", "fixed = true"]
+    for i in range(1, links + 1):
+        lines += ["", "[[segments]]", f'name = "link_{i}"', "length = 0.3", "mass = 1.0", "width = 0.04"]
+    for i in range(1, links + 1):
+        parent = "base" if i == 1 else f"link_{i - 1}"
+        lines += ["", "[[joints]]", f'name = "joint_{i}"', 'type = "hinge"', f'axes = ["{"z" if i % 2 else "y"}"]',
+                  f'parent = "{parent}"', f'child = "link_{i}"', "initial_angle_deg = 20"]
+    lines += ["", "[[points]]", 'name = "tip"', f'segment = "link_{links}"', 'position = "distal"']
+    return "\n".join(lines)
+
+
+def spatial_leg_spec() -> str:
+    """A spatial leg: thigh (spherical hip), shank (knee hinge), foot (universal ankle), ten
+    via-point muscles (deterministic, plausible-looking attachments)."""
+    lines = ["[model]", 'name = "spatial_leg"', "", "[[segments]]", 'name = "pelvis"', "length = 0.2", "fixed = true",
+             "angle_deg = -90"]
+    for name, length, mass in (("thigh", 0.42, 7.0), ("shank", 0.4, 3.0), ("foot", 0.2, 1.0)):
+        lines += ["", "[[segments]]", f'name = "{name}"', f"length = {length}", f"mass = {mass}", "width = 0.08"]
+    lines += ["", "[[joints]]", 'name = "hip"', 'type = "spherical"', 'axes = ["z", "x", "y"]', 'parent = "pelvis"',
+              'child = "thigh"', "location = 0.0", "initial_angle_deg = [10, 5, 0]",
+              "", "[[joints]]", 'name = "knee"', 'parent = "thigh"', 'child = "shank"', "initial_angle_deg = -20",
+              "", "[[joints]]", 'name = "ankle"', 'type = "universal"', 'axes = ["z", "x"]', 'parent = "shank"',
+              'child = "foot"', "initial_angle_deg = [90, 0]"]
+    rng = np.random.default_rng(10)
+    pairs = [("pelvis", "thigh"), ("pelvis", "shank"), ("thigh", "shank"), ("thigh", "foot"), ("shank", "foot")]
+    for k in range(10):
+        origin, insertion = pairs[k % len(pairs)]
+        a = rng.uniform(-0.05, 0.05, 3)
+        b = rng.uniform(-0.05, 0.05, 3)
+        lines += ["", "[[muscles]]", f'name = "muscle_{k}"', "max_isometric_force = 1000.0",
+                  "optimal_fascicle_length = 0.1", "max_fascicle_length = 0.13", 'tendon = "rigid"',
+                  "tendon_length = 0.1", "activation = 0.1",
+                  f"path = [ {{ segment = \"{origin}\", position = [{0.1 + a[0]:.3f}, {a[1]:.3f}, {a[2]:.3f}] }}, "
+                  f"{{ segment = \"{insertion}\", position = [{0.05 + b[0]:.3f}, {b[1]:.3f}, {b[2]:.3f}] }} ]"]
+    return "\n".join(lines)
+
+
+def section_spatial() -> dict:
+    print("\n## 8. Spatial models (SymPy KanesMethod): derivation and compile time")
+    results = {}
+    for name, text in (("6-segment spatial chain", spatial_chain_spec(6)), ("spatial 3-segment, 10-muscle leg",
+                                                                               spatial_leg_spec())):
+        start = time.perf_counter()
+        model = nmsgen.derive(nmsgen.parse_spec(text, "bench.toml"))
+        derived = time.perf_counter()
+        compiled = model.compile()
+        built = time.perf_counter()
+        instructions = compiled.functions["forward_dynamics"].n_instructions()
+        print(f"{name}: derive {derived - start:.1f} s, generate + CasADi {built - derived:.1f} s, "
+              f"{compiled.n_coordinates} coordinates, {instructions} instructions")
+        results[name] = {"derive_s": derived - start, "compile_s": built - derived, "instructions": instructions}
+    return results
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--links", default="2,4,6,8,10,12")
@@ -364,6 +421,7 @@ def main(argv=None) -> None:
         results["batch"] = section_batch()
         results["stiff_muscle"] = section_stiff_muscle()
         results["preflex"] = section_preflex(os.environ.get("NMSGEN_OPENSIM_PYTHON"))
+        results["spatial"] = section_spatial()
         results["codegen"] = section_codegen(links, args.pydy_timeout, args.skip_pydy)
     output = ROOT / "out" / "bench"
     output.mkdir(parents=True, exist_ok=True)
