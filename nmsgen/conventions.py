@@ -15,6 +15,23 @@ Frames and signs (planar models)
   child, −τ on the parent (N·m).
 * External point forces are given in world components (N).
 
+Spatial models
+--------------
+* The same world frame; z is lateral for a limb facing +x. A joint rotates its child by a
+  body-fixed sequence of 1–3 rotations about the x, y or z axes of the frame reached by its
+  previous rotations; each rotation is one coordinate (counter-clockwise positive about its
+  axis). Planar models are the case of single z-axis joints.
+* Inertia tensors are given about the centre of mass in the segment's frame; a segment with
+  only a width is a box of square section w × w: Ixx = m w²/6, Iyy = Izz = m (L² + w²)/12.
+
+Muscles
+-------
+* Moment arm r = −∂L/∂q (m), L the musculotendon path length: positive when the muscle
+  shortens as the coordinate grows, so its tension F adds the generalized force r F.
+* Muscle-model units: fascicle length in L0, velocity in L0/s with shortening negative, forces
+  in F0; the chapter's PE1 is the thick-filament compression element and PE2 the passive
+  stretch element, Virtual Muscle's PE1/PE2 the reverse; nmsgen uses only the descriptive names.
+
 Default geometry and inertia
 ----------------------------
 A segment of length L, width w and mass m has its centre of mass at L/2 on its axis unless
