@@ -12,16 +12,14 @@ muscles' r F) are added to Kane's forcing directly; gravity and point forces (in
 """
 from __future__ import annotations
 
-import math
 from types import MappingProxyType
 
 import sympy
 from sympy.physics import mechanics as me
 
-from . import kane, recursive
+from . import recursive
 from .conventions import FORCE_COMPONENTS, TORQUE_SUFFIX
 from .errors import ModelError
-from .kinematics import Arm, WorldPoint
 from .muscle import assembly
 from .parameters import ModelSymbol, ParameterTable, subscripted
 from .spec import Position, Spec
@@ -140,7 +138,7 @@ class _SpatialDerivation:
     def model(self) -> SymbolicModel:
         spec, world = self.spec, self.world
         gravity = self.table.symbol("gravity", "g", "", spec.gravity)
-        bodies, loads, body_records = [], [], []
+        bodies, loads = [], []
         potential = sympy.S.Zero
         for joint in spec.joints:
             segment = spec.segment(joint.child)
@@ -202,15 +200,11 @@ class _SpatialDerivation:
             points[name] = PointKinematics(name, sympy.ImmutableMatrix(position), sympy.ImmutableMatrix(velocity),
                                            sympy.ImmutableMatrix(position.jacobian(self.q)))
         kinetic = self.model_expression(sum((b.kinetic_energy(world) for b in bodies), sympy.S.Zero))
-        body_records = tuple(
-            kane.Body(b.name, b.name, b.mass, sympy.S.Zero, WorldPoint(b.name, (sympy.S.Zero, sympy.S.Zero),
-                                                                         (Arm(b.name, sympy.S.Zero, sympy.S.Zero),)))
-            for b in bodies)
         return SymbolicModel(
             spec=spec, coordinates=self.q, speeds=self.u,
             inputs=torques + tuple(force_inputs) + tuple(s for m in muscles.values() for s in m.inputs),
             parameters=self.table.parameters(), mass_matrix=mass_matrix, forcing=forcing,
-            points=MappingProxyType(points), bodies=body_records,
+            points=MappingProxyType(points), bodies=(),
             evaluation=recursive.Program((), mass_matrix, forcing),
             kinetic_energy=kinetic, potential_energy=self.model_expression(potential),
             muscles=MappingProxyType(muscles), muscle_forces=MappingProxyType(muscle_forces),

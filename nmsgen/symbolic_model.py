@@ -44,7 +44,8 @@ class SymbolicModel:
     """The derived equations of one model. Immutable; build it with :func:`derive`.
 
     ``bodies`` are the moving rigid bodies and particles (mass, central inertia, centre of mass)
-    the equations were assembled from. ``evaluation`` computes the same M and f recursively
+    the planar equations were assembled from (empty for spatial models, whose bodies live in
+    SymPy's mechanics objects). ``evaluation`` computes the same M and f recursively
     (:mod:`nmsgen.recursive`): it is what code generation emits.
 
     Muscles (:mod:`nmsgen.muscle.assembly`) enter f as ``r(q) F`` with F a symbol per muscle

@@ -1,7 +1,6 @@
 """Integration against closed forms: torque pulses, switching exactness, batches, folding."""
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest

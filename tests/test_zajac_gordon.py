@@ -5,7 +5,6 @@ import math
 
 import numpy as np
 import pytest
-import sympy
 
 from nmsgen.chapter_forms import three_segment_form, two_segment_form
 from nmsgen.errors import ModelError

@@ -74,7 +74,7 @@ def thick_filament_compression(L: sympy.Expr, parameters: Parameters) -> sympy.E
     Never positive; it resists at short lengths. The assembly multiplies it by activation.
     """
     p = parameters
-    return sympy.Min(p["c2"] * (sympy.exp(p["k2"] * (L - p["Lr2"])) - 1), 0)
+    return sympy.Min(p["c2"] * (sympy.exp(p["k2"] * (L - p["Lr2"])) - 1), 0, evaluate=False)
 
 
 def series_elastic_force(L_SE: sympy.Expr, parameters: Parameters) -> sympy.Expr:
@@ -100,4 +100,4 @@ def contractile_force(activations: tuple[sympy.Expr, ...], fractions: tuple[symp
     on nothing: the total is clipped at 0.
     """
     active = sympy.Add(*(w * a * (term + compression) for w, a, term in zip(fractions, activations, fiber_terms)))
-    return sympy.Max(active + stretch, 0)
+    return sympy.Max(active + stretch, 0, evaluate=False)  # unevaluated: SymPy would try to prove signs

@@ -22,17 +22,15 @@ its start at 100 ms.
 """
 from __future__ import annotations
 
-import json
 import math
 import sys
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
 from ..compiled import CompiledModel
-from ..impedance import EndpointImpedance, Ellipse, directions, ellipse
+from ..impedance import EndpointImpedance, directions, ellipse
 from ..models import bundled_spec
 from ..muscle import components
 from ..simulate import simulate_batch

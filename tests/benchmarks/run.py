@@ -330,8 +330,6 @@ def section_preflex(opensim_python: str | None) -> dict:
             print("OpenSim run failed:", run.stderr.strip().splitlines()[-1:] or "?")
             return results
         theirs = json.loads(output.read_text())
-    ours_per = results["warm_60_rtol_1e-08_s"] / 60
-    ours_iv = None
     model, schedules, parameters = batches[-1]
     simulate_batch(model, 0.1, 0.01, None, schedules, parameters, rtol=1e-6, atol=1e-8)
     ours_iv = median_time(lambda: simulate_batch(model, 0.1, 0.01, None, schedules, parameters,
