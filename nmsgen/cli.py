@@ -285,6 +285,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except NmsgenError as error:
         print(f"nmsgen: error: {error}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the output was piped into a program that stopped reading (head)
+        sys.stderr.close()
+        return 0
     return 0
 
 
