@@ -89,7 +89,7 @@ def _simulate(args: argparse.Namespace) -> None:
     paths = {name: trajectory.point_path(name) for name in compiled.points}
     header = ["time"] + list(compiled.state_names)
     for name in compiled.points:
-        header += [f"{name}.x", f"{name}.y"]
+        header += [f"{name}.{axis}" for axis in "xyz"[:paths[name].shape[1]]]
     output = Path(args.output)
     output.parent.mkdir(parents=True, exist_ok=True)
     with output.open("w", newline="", encoding="utf-8") as handle:

@@ -176,3 +176,17 @@ def test_bad_spatial_specs(old, new, field, message):
     with pytest.raises(SpecError) as caught:
         nmsgen.parse_spec(DOUBLE.replace(old, new), "bad.toml")
     assert caught.value.field == field and message in caught.value.problem
+
+
+def test_simulate_command_writes_three_coordinates_per_point(tmp_path):
+    import csv
+
+    from nmsgen.cli import main
+
+    spec = tmp_path / "double.toml"
+    spec.write_text(DOUBLE)
+    output = tmp_path / "run.csv"
+    assert main(["simulate", str(spec), "--duration", "0.02", "--output-step", "0.01", "-o", str(output)]) == 0
+    rows = list(csv.DictReader(output.open()))
+    assert len(rows) == 3 and {"tip.x", "tip.y", "tip.z"} <= set(rows[0])
+    assert float(rows[0]["tip.z"]) != 0.0
