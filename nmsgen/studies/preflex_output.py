@@ -99,8 +99,8 @@ def figure_ellipses(variants: dict[str, Variant], directory: Path) -> Path:
             axis = axes[i, j]
             data = variants[s].impedance[p]
             stiffness, viscosity = data["stiffness_ellipse"], data["viscosity_ellipse"]
-            _draw_ellipse(axis, stiffness, 0.01, "tab:purple", "stiffness (1 cm)" if (i, j) == (0, 0) else None)
-            _draw_ellipse(axis, viscosity, 0.10, "tab:orange", "viscosity (10 cm/s)" if (i, j) == (0, 0) else None)
+            _draw_ellipse(axis, stiffness, 0.01, "tab:purple", None)
+            _draw_ellipse(axis, viscosity, 0.10, "tab:orange", None)
             notes = [f"{n} {'zero' if e.zero else 'unstable'}" for n, e in (("stiffness", stiffness),
                                                                              ("viscosity", viscosity)) if not e.stable]
             if notes:
@@ -110,9 +110,14 @@ def figure_ellipses(variants: dict[str, Variant], directory: Path) -> Path:
                 axis.set_title(f"pattern {p}")
             if j == 0:
                 axis.set_ylabel(f"set {s}\nforce (N)")
-    fig.legend(loc="upper right", fontsize=8)
-    fig.suptitle("Endpoint impedance at the initial posture (Fig. 10.14), restoring force in N; "
-                 "stiffness includes the gravity term; no ellipse = zero, or not positive definite (unstable)")
+    from matplotlib.lines import Line2D
+
+    fig.legend([Line2D([], [], color="tab:purple"), Line2D([], [], color="tab:orange")],
+               ["stiffness: force of a 1 cm displacement", "viscosity: force of a 10 cm/s movement"],
+               loc="upper right", fontsize=8)
+    fig.suptitle("Endpoint impedance at the initial posture (Fig. 10.14), restoring force in N (scaled 1:10)\n"
+                 "stiffness includes the gravity term; no ellipse = zero, or not positive definite (unstable)",
+                 fontsize=10)
     fig.tight_layout(rect=(0, 0, 0.92, 0.96))
     return save(fig, directory, "preflex_fig_10_14_impedance", dpi=110)
 
