@@ -242,8 +242,9 @@ def parser() -> argparse.ArgumentParser:
     simulate.add_argument("--duration", type=float, required=True, help="s")
     simulate.add_argument("--output-step", type=float, required=True, help="s")
     simulate.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                          help="a parameter (upper_arm.mass=2.5) or an initial joint angle/speed "
-                               "(elbow.angle=1.2, rad; elbow.speed=0, rad/s)")
+                          help="a parameter (upper_arm.mass=2.5) or an initial coordinate angle/speed "
+                               "(elbow.angle=1.2, rad; elbow.speed=0, rad/s; a coordinate of a multi-axis "
+                               "joint by its coordinate name)")
     simulate.add_argument("--input", action="append", default=[], metavar="NAME=VALUE|T0:V0,T1:V1",
                           help="an input, constant or piecewise constant (recoil.x=0:-2000,0.01:0)")
     simulate.add_argument("--method", choices=("cvodes", "rk4"), default="cvodes")

@@ -3,7 +3,7 @@
 ``CompiledModel`` is immutable (like MuJoCo's mjModel); simulation state is plain NumPy arrays.
 Functions (``model.functions[name]``), each a ``casadi.Function``:
 
-* ``forward_dynamics(x, r[, p]) -> xdot`` with ``x = [q; u]``;
+* ``forward_dynamics(x, r[, p]) -> xdot`` with ``x = [q; u; z]`` (z: muscle states, if any);
 * ``mass_matrix(x[, p]) -> M`` and ``forcing(x, r[, p]) -> f`` (``M u̇ = f``);
 * ``energy(x[, p]) -> (kinetic, potential)`` (J);
 * ``point_<name>(x[, p]) -> (position, velocity, jacobian)`` (m, m/s, m/rad).

@@ -113,8 +113,12 @@ class EndpointImpedance:
     def __init__(self, model: CompiledModel, point: str, parameters: np.ndarray, inputs: np.ndarray | None = None):
         if point not in model.points:
             raise ModelError(f"model '{model.name}' has no point '{point}'")
-        if model.n_coordinates != 2:
-            raise ModelError("endpoint impedance needs a planar model with two joints (a square point Jacobian)")
+        if model.n_coordinates != 2 or model.point(point, model.initial_state,
+                                                   parameters if model.takes_parameters else None)[2].shape != (2, 2):
+            raise ModelError("endpoint impedance needs a planar model with two joint coordinates (a square point Jacobian)")
+        if not model.takes_parameters:
+            raise ModelError("endpoint impedance needs a build with parameters as inputs (gravity is switched off "
+                             "through them); compile without fold_parameters")
         self.model = model
         self.point = point
         self.parameters = np.asarray(parameters, float)

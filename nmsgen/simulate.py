@@ -48,10 +48,17 @@ class Trajectory:
 
     @property
     def speeds(self) -> np.ndarray:
-        return self.states[:, self.model.n_coordinates:]
+        n = self.model.n_coordinates
+        return self.states[:, n:2 * n]
+
+    @property
+    def muscle_states(self) -> np.ndarray:
+        """The muscle states (``model.muscle_states``, SI units), shape (T, n_muscle_states)."""
+        return self.states[:, 2 * self.model.n_coordinates:]
 
     def point_path(self, name: str) -> np.ndarray:
-        """World positions (m) of named point ``name`` at every output time, shape (T, 2)."""
+        """World positions (m) of named point ``name`` at every output time, shape (T, 2), or (T, 3)
+        in spatial models."""
         return np.array([self.model.point(name, x, self.parameters)[0] for x in self.states])
 
 

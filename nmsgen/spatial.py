@@ -182,11 +182,11 @@ class _SpatialDerivation:
         method.kanes_equations(bodies, loads)
         mass_matrix = sympy.ImmutableMatrix(method.mass_matrix.applyfunc(self.model_expression))
         muscles = {}
-        for muscle in spec.muscles:
+        for index, muscle in enumerate(spec.muscles):
             try:
                 muscles[muscle.name] = assembly.build(muscle, self)
             except (assembly.InitialStateError, KeyError) as error:
-                raise ModelError(f"{spec.file}: muscles ({muscle.name}): {error.args[0]}") from None
+                raise ModelError(f"{spec.file}: muscles[{index}] ({muscle.name}): {error.args[0]}") from None
         muscle_forces = {ModelSymbol(f"{name}.force", subscripted("F", name)): m.force for name, m in muscles.items()}
         limits = limit_torques(self, spec)
         generalized = sympy.Matrix([

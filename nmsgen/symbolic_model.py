@@ -160,8 +160,9 @@ class _Derivation:
         self.spec = spec
         self.table = ParameterTable()
         joints = spec.joints
-        self.q = tuple(ModelSymbol(f"q_{j.name}", subscripted("q", j.name)) for j in joints)
-        self.u = tuple(ModelSymbol(f"u_{j.name}", subscripted("u", j.name)) for j in joints)
+        names = [j.coordinates[0].name for j in joints]  # planar joints have one coordinate each
+        self.q = tuple(ModelSymbol(f"q_{n}", subscripted("q", n)) for n in names)
+        self.u = tuple(ModelSymbol(f"u_{n}", subscripted("u", n)) for n in names)
         base = spec.base
         angle: dict[str, sympy.Expr] = {base.name: _exact_angle(base.angle)}
         ancestors: dict[str, tuple[int, ...]] = {base.name: ()}
@@ -262,7 +263,7 @@ class _Derivation:
         spec = self.spec
         bodies = self.bodies()
         gravity = self.table.symbol("gravity", "g", "", spec.gravity)
-        torques = tuple(ModelSymbol(f"{j.name}.{TORQUE_SUFFIX}", subscripted(r"\tau", j.name)) for j in spec.joints)
+        torques = tuple(ModelSymbol(f"{c.name}.{TORQUE_SUFFIX}", subscripted(r"\tau", c.name)) for c in spec.coordinates)
         point_frames = {
             p.name: self.world_point(p.segment, self.position(p.position, p.segment, p.name, "position"))
             for p in spec.points
@@ -276,11 +277,11 @@ class _Derivation:
             loads.append(kane.PointLoad(point_frames[force.point], fx, fy))
         tree = self.tree
         muscles = {}
-        for muscle in spec.muscles:
+        for index, muscle in enumerate(spec.muscles):
             try:
                 muscles[muscle.name] = assembly.build(muscle, self)
             except (assembly.InitialStateError, KeyError) as error:
-                raise ModelError(f"{spec.file}: muscles ({muscle.name}): {error.args[0]}") from None
+                raise ModelError(f"{spec.file}: muscles[{index}] ({muscle.name}): {error.args[0]}") from None
         muscle_forces = {
             ModelSymbol(f"{name}.force", subscripted("F", name)): model.force for name, model in muscles.items()
         }

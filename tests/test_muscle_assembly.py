@@ -170,7 +170,7 @@ def test_polynomial_moment_arm_and_its_path_length():
 
 
 def test_compliant_tendon_without_equilibrium_is_a_clear_error():
-    with pytest.raises(ModelError, match=r"muscles \(m\): .*no fascicle force"):
+    with pytest.raises(ModelError, match=r"muscles\[0\] \(m\): no fascicle force"):
         build('properties = "IV"\ntendon_length = 0.1\njunction_mass = 0.01\nactivation = 0.0\n'
               'passive = false\n')
 
@@ -212,3 +212,18 @@ activation = { type = "virtual_muscle" }
     expected = 1 - math.exp(-(p["aS2"] * effective / (p["af"] * p["nf0"])) ** p["nf0"])
     out = model.muscle("m", trajectory.states[-1], model.input_vector({"m.firing_rate": 1.5}))
     assert out["activation"] == pytest.approx(expected, rel=1e-9)
+
+
+def test_a_tendon_longer_than_the_path_is_a_clear_error():
+    spec = BASE.replace("initial_fascicle_length = 0.9", "path_length = 0.05") + \
+        'tendon = "rigid"\ntendon_length = 0.08\nactivation = 0.2\n'
+    with pytest.raises(ModelError, match=r"muscles\[0\] \(m\): the path .* is not longer than the tendon"):
+        nmsgen.derive(nmsgen.parse_spec(spec, "unit.toml"))
+
+
+def test_trajectory_separates_speeds_and_muscle_states():
+    model = build('properties = "IV"\ntendon_length = 0.1\njunction_mass = 0.01\nactivation = 0.3\n')
+    trajectory = model.simulate(0.02, 0.01)
+    assert trajectory.speeds.shape == (3, 1)
+    assert trajectory.muscle_states.shape == (3, 2)
+    np.testing.assert_array_equal(trajectory.muscle_states[0], model.initial_state[2:])

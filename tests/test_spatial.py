@@ -190,3 +190,11 @@ def test_simulate_command_writes_three_coordinates_per_point(tmp_path):
     rows = list(csv.DictReader(output.open()))
     assert len(rows) == 3 and {"tip.x", "tip.y", "tip.z"} <= set(rows[0])
     assert float(rows[0]["tip.z"]) != 0.0
+
+
+def test_a_renamed_coordinate_names_its_inputs_in_planar_and_spatial_models():
+    planar = LIMITED.replace("LIMIT", 'coordinates = ["swing"]')
+    spatial = planar.replace("width = 0.04", "width = 0.04\ncom = [0.2, 0.0, 0.01]")
+    for text in (planar, spatial):
+        model = nmsgen.derive(nmsgen.parse_spec(text, "renamed.toml")).compile()
+        assert model.coordinates == ("swing",) and model.inputs[0] == "swing.torque"

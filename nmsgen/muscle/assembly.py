@@ -85,13 +85,16 @@ def initial_lengths(muscle: Muscle, path_length: float | None, generic: dict[str
     isometric force (Brown & Loeb 2000 section 3.2.1); solved by bisection on the fascicle length.
     """
     L0, tendon = muscle.optimal_fascicle_length, muscle.tendon_length
+    if path_length is not None and muscle.tendon != "compliant" and path_length <= tendon:
+        raise ValueError(f"the path ({path_length:g} m at the initial posture) is not longer than the tendon "
+                         f"({tendon:g} m): the fascicle length would be {path_length - tendon:g} m")
     if path_length is None:
         fascicle = muscle.initial_fascicle_length * L0
         if muscle.tendon != "compliant":
             return fascicle + tendon, fascicle
         force = _isometric_force(muscle.initial_fascicle_length, muscle, generic, fibers)
         if force <= 0:
-            raise ValueError(f"muscle '{muscle.name}': no fascicle force at the initial length, so no tendon equilibrium")
+            raise ValueError("no fascicle force at the initial length, so no tendon equilibrium")
         return fascicle + tendon * float(components.series_elastic_length(force, generic)), fascicle
     if muscle.tendon != "compliant":
         return path_length, path_length - tendon
@@ -102,7 +105,7 @@ def initial_lengths(muscle: Muscle, path_length: float | None, generic: dict[str
 
     low, high = 1e-6 * L0, path_length  # imbalance falls from positive (taut tendon) to negative
     if imbalance(low) < 0 or imbalance(high) > 0:
-        raise ValueError(f"muscle '{muscle.name}': no fascicle length balances the tendon at path length {path_length:g} m")
+        raise ValueError(f"no fascicle length balances the tendon at path length {path_length:g} m")
     for _ in range(200):
         middle = 0.5 * (low + high)
         if imbalance(middle) > 0:
@@ -226,7 +229,7 @@ def build(muscle: Muscle, context: Context) -> MusculotendonModel:
             missing = [k for k in (("Tf1", "Tf2", "Tf3", "Tf4") + (("cY", "VY", "TY") if "cY" in numbers else ("aS1", "aS2", "TS")))
                        if k not in symbols]
             if missing:
-                raise KeyError(f"muscle '{name}': Virtual Muscle activation needs {', '.join(missing)}, "
+                raise KeyError(f"Virtual Muscle activation needs {', '.join(missing)}, "
                                f"which parameter set '{fiber.parameter_set}' lacks; give them under overrides")
             firing = context.symbol(f"{who}.firing_rate", "f_{env}", who)
             model = activation_models.virtual_muscle(
