@@ -137,7 +137,10 @@ def _cvodes_function(model: CompiledModel, grid: np.ndarray, breaks: set[float],
     dae = {"x": x, "u": r, "ode": xdot}
     if p is not None:
         dae["p"] = p
-    options = {"abstol": atol, "reltol": rtol, "max_num_steps": 1_000_000}
+    options = {"abstol": atol, "reltol": rtol, "max_num_steps": 1_000_000,
+               # Expand the right-hand side into one SX graph: no MX call overhead per evaluation, and
+               # the Jacobian CVODES factorises is built in SX too (about 2x faster for muscle models).
+               "expand": model.functions["forward_dynamics"].is_a("SXFunction")}
     x0 = ca.MX.sym("x0", model.n_states)
     inputs = ca.MX.sym("inputs", len(model.inputs), len(grid) - 1)
     parameters = ca.MX.sym("parameters", len(model.parameters)) if p is not None else None
