@@ -76,10 +76,17 @@ def _simulate(args: argparse.Namespace) -> None:
     transform, _ = _knockout(args)
     compiled = derive(transform(spec) if transform else spec).compile()
     start, parameters = _state_and_parameters(compiled, args.set)
+    try:
+        compiled.parameter_vector(parameters)
+    except NmsgenError as error:
+        raise NmsgenError(f"--set: {error}") from None
     inputs = {}
     for text in args.input:
         name, value = _assignment(text)
-        compiled.input_index(name)
+        try:
+            compiled.input_index(name)
+        except NmsgenError as error:
+            raise NmsgenError(f"--input {text}: {error}") from None
         inputs[name] = _schedule(name, value)
     trajectory = simulate(
         compiled, args.duration, args.output_step, x0=start,
