@@ -7,6 +7,7 @@ gives byte-identical text (no time stamps, absolute paths or hash-ordered contai
 from __future__ import annotations
 
 import hashlib
+import re
 import string
 from pathlib import Path
 
@@ -184,7 +185,8 @@ def generate_module(model: SymbolicModel) -> str:
         name=spec.name,
         name_repr=repr(spec.name),
         version=__version__,
-        source_file=Path(spec.file).name,
+        # The file name goes into a docstring: keep only harmless characters (it is not code).
+        source_file=re.sub(r"[^A-Za-z0-9._-]", "_", Path(spec.file).name),
         spec_sha256=spec_digest(model),
         coordinates=repr(model.joint_names),
         inputs=repr(model.input_names),

@@ -80,3 +80,15 @@ def test_missing_compiler_is_a_clear_error(tmp_path, monkeypatch):
     monkeypatch.setenv("CC", "no-such-compiler-here")
     with pytest.raises(ToolchainError, match="no C compiler found"):
         compile_c(compiled_bundled("chapter_arm"), tmp_path)
+
+
+def test_a_hostile_file_name_cannot_inject_code(tmp_path):
+    import nmsgen
+    from nmsgen.models import pendulum_chain_spec
+
+    name = 'evil"""; raise SystemExit("injected"); """.toml'
+    path = tmp_path / name
+    path.write_text(pendulum_chain_spec(1))
+    source = generate_module(nmsgen.load(path))
+    assert "raise SystemExit" not in source
+    CompiledModel.from_source(source)  # executes cleanly
