@@ -20,10 +20,9 @@ from sympy.physics import mechanics as me
 from . import recursive
 from .conventions import FORCE_COMPONENTS, TORQUE_SUFFIX
 from .errors import ModelError
-from .muscle import assembly
 from .parameters import ModelSymbol, ParameterTable, subscripted
 from .spec import Position, Spec
-from .symbolic_model import PointKinematics, SymbolicModel, _exact_angle, limit_torques
+from .symbolic_model import PointKinematics, SymbolicModel, _exact_angle, muscles_and_generalized_forces
 
 SPATIAL_FORCE_COMPONENTS = FORCE_COMPONENTS + ("z",)
 
@@ -181,18 +180,8 @@ class _SpatialDerivation:
                                 kd_eqs=[q.diff() - u for q, u in zip(self._q, self._u)])
         method.kanes_equations(bodies, loads)
         mass_matrix = sympy.ImmutableMatrix(method.mass_matrix.applyfunc(self.model_expression))
-        muscles = {}
-        for index, muscle in enumerate(spec.muscles):
-            try:
-                muscles[muscle.name] = assembly.build(muscle, self)
-            except (assembly.InitialStateError, KeyError) as error:
-                raise ModelError(f"{spec.file}: muscles[{index}] ({muscle.name}): {error.args[0]}") from None
-        muscle_forces = {ModelSymbol(f"{name}.force", subscripted("F", name)): m.force for name, m in muscles.items()}
-        limits = limit_torques(self, spec)
-        generalized = sympy.Matrix([
-            torque + limits[i] + sympy.Add(*(m.moment_arms[i] * symbol for symbol, m in zip(muscle_forces, muscles.values())))
-            for i, torque in enumerate(torques)])
-        forcing = sympy.ImmutableMatrix(method.forcing.applyfunc(self.model_expression) + generalized)
+        muscles, muscle_forces, generalized = muscles_and_generalized_forces(self, spec, torques)
+        forcing = sympy.ImmutableMatrix(method.forcing.applyfunc(self.model_expression) + sympy.Matrix(generalized))
         points = {}
         for name, point in named.items():
             position = sympy.Matrix(point.pos_from(self.origin).to_matrix(world)).applyfunc(self.model_expression)

@@ -132,6 +132,25 @@ def derive(spec: Spec) -> SymbolicModel:
     return _Derivation(spec).model()
 
 
+def muscles_and_generalized_forces(derivation, spec: Spec, torques: tuple[sympy.Expr, ...]):
+    """The muscles of ``spec`` built in ``derivation`` (an :class:`nmsgen.muscle.assembly.Context`),
+    a force symbol per muscle, and the generalized forces conjugate to the coordinates:
+    joint torque + joint-limit torque + Σ r F of the muscles. Shared by both derivations."""
+    muscles = {}
+    for index, muscle in enumerate(spec.muscles):
+        try:
+            muscles[muscle.name] = assembly.build(muscle, derivation)
+        except (assembly.InitialStateError, KeyError) as error:
+            raise ModelError(f"{spec.file}: muscles[{index}] ({muscle.name}): {error.args[0]}") from None
+    forces = {ModelSymbol(f"{name}.force", subscripted("F", name)): m.force for name, m in muscles.items()}
+    limits = limit_torques(derivation, spec)
+    generalized = [
+        torque + limits[i] + sympy.Add(*(m.moment_arms[i] * symbol for symbol, m in zip(forces, muscles.values())))
+        for i, torque in enumerate(torques)
+    ]
+    return muscles, forces, generalized
+
+
 def limit_torques(derivation, spec: Spec) -> list[sympy.Expr]:
     """The passive joint-limit torque of every coordinate (zero where a joint has no limit)."""
     from .joint_limits import limit_torque
@@ -276,21 +295,7 @@ class _Derivation:
             force_inputs += [fx, fy]
             loads.append(kane.PointLoad(point_frames[force.point], fx, fy))
         tree = self.tree
-        muscles = {}
-        for index, muscle in enumerate(spec.muscles):
-            try:
-                muscles[muscle.name] = assembly.build(muscle, self)
-            except (assembly.InitialStateError, KeyError) as error:
-                raise ModelError(f"{spec.file}: muscles[{index}] ({muscle.name}): {error.args[0]}") from None
-        muscle_forces = {
-            ModelSymbol(f"{name}.force", subscripted("F", name)): model.force for name, model in muscles.items()
-        }
-        limits = limit_torques(self, spec)
-        generalized = [
-            torque + limits[i]
-            + sympy.Add(*(model.moment_arms[i] * symbol for symbol, model in zip(muscle_forces, muscles.values())))
-            for i, torque in enumerate(torques)
-        ]
+        muscles, muscle_forces, generalized = muscles_and_generalized_forces(self, spec, torques)
         muscle_inputs = tuple(symbol for model in muscles.values() for symbol in model.inputs)
         mass_matrix = kane.mass_matrix(tree, bodies)
         forcing = kane.forcing(tree, bodies, gravity, tuple(loads), tuple(generalized))
