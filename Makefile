@@ -8,14 +8,23 @@ BENCH_INSTALLED := $(VENV)/.bench-installed
 OPENSIM_VENV := .venv-opensim
 OPENSIM_INSTALLED := $(OPENSIM_VENV)/.installed
 MODELS := $(wildcard nmsgen/models/*.toml)
+# KaTeX (pinned in tests/katex/package-lock.json), the math parser tests/test_latex.py checks LaTeX with.
+KATEX := tests/katex/node_modules/katex/package.json
 
-.PHONY: demo reproduce test crosscheck bench generate clean
+.PHONY: demo reproduce test crosscheck bench generate katex clean
 
 $(INSTALLED): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $@
+
+$(KATEX): tests/katex/package.json tests/katex/package-lock.json
+	cd tests/katex && npm ci --no-audit --no-fund --silent
+	touch $@
+
+## katex: install the pinned KaTeX (node and npm) the LaTeX tests need
+katex: $(KATEX)
 
 $(BENCH_INSTALLED): $(INSTALLED)
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
@@ -39,7 +48,7 @@ reproduce: $(INSTALLED)
 	$(BIN)/nmsgen reproduce moment-arms -o out/moment-arms
 
 ## test: the fast test suite (pytest; cross-engine checks excluded)
-test: $(INSTALLED)
+test: $(INSTALLED) $(KATEX)
 	$(BIN)/python -m pytest
 
 ## crosscheck: trajectories against MuJoCo

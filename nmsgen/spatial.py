@@ -170,7 +170,7 @@ class _SpatialDerivation:
             named[p.name] = point
         force_inputs = []
         for force in spec.forces:
-            components = [ModelSymbol(f"{force.name}.{c}", subscripted("F", force.name, f",{c}"))
+            components = [ModelSymbol(f"{force.name}.{c}", subscripted("F", force.name, c))
                           for c in SPATIAL_FORCE_COMPONENTS]
             force_inputs += components
             loads.append((named[force.point], components[0] * world.x + components[1] * world.y

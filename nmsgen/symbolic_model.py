@@ -165,8 +165,8 @@ def limit_torques(derivation, spec: Spec) -> list[sympy.Expr]:
                 name = coordinate.name
                 torques.append(limit_torque(
                     derivation.coordinates[index], derivation.speeds[index],
-                    derivation.parameter(name, "range_min", r"q_{min}", coordinate.range[0]),
-                    derivation.parameter(name, "range_max", r"q_{max}", coordinate.range[1]),
+                    derivation.parameter(name, "range_min", r"q_{\mathrm{min}}", coordinate.range[0]),
+                    derivation.parameter(name, "range_max", r"q_{\mathrm{max}}", coordinate.range[1]),
                     derivation.parameter(joint.name, "limit_stiffness", "k", joint.limit.stiffness),
                     derivation.parameter(joint.name, "limit_damping", "c", joint.limit.damping),
                     derivation.parameter(joint.name, "limit_transition", "s", joint.limit.transition)))
@@ -290,7 +290,7 @@ class _Derivation:
         loads: list[kane.PointLoad] = []
         force_inputs: list[sympy.Symbol] = []
         for force in spec.forces:
-            fx, fy = (ModelSymbol(f"{force.name}.{c}", subscripted("F", force.name, f",{c}"))
+            fx, fy = (ModelSymbol(f"{force.name}.{c}", subscripted("F", force.name, c))
                       for c in FORCE_COMPONENTS)
             force_inputs += [fx, fy]
             loads.append(kane.PointLoad(point_frames[force.point], fx, fy))

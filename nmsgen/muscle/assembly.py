@@ -20,6 +20,7 @@ from typing import Protocol
 
 import sympy
 
+from ..parameters import key_letter
 from ..spec_muscles import Muscle
 from . import activation as activation_models
 from . import components
@@ -126,16 +127,16 @@ def build(muscle: Muscle, context: Context) -> MusculotendonModel:
     # Parameters: muscle-level, generic (shared), and per fiber population.
     F0 = context.parameter(name, "max_isometric_force", "F_0", muscle.max_isometric_force)
     L0 = context.parameter(name, "optimal_fascicle_length", "L_0", muscle.optimal_fascicle_length)
-    Lmax = context.parameter(name, "max_fascicle_length", "L_{max}", muscle.max_fascicle_length)
+    Lmax = context.parameter(name, "max_fascicle_length", r"L_{\mathrm{max}}", muscle.max_fascicle_length)
     first = muscle.fibers[0]
     generic_numbers = {k: float(dict(first.overrides).get(k, FIBER_SETS[first.parameter_set][k])) for k in GENERIC_KEYS}
-    generic = {k: context.parameter(name, k, k, generic_numbers[k]) for k in GENERIC_KEYS}
+    generic = {k: context.parameter(name, k, key_letter(k), generic_numbers[k]) for k in GENERIC_KEYS}
     fiber_numbers, fiber_symbols = [], []
     for fiber in muscle.fibers:
         values = dict(FIBER_SETS[fiber.parameter_set], **dict(fiber.overrides))
         own = {k: float(v) for k, v in values.items() if k not in GENERIC_KEYS}
         fiber_numbers.append((own, fiber.fraction, fiber.activation.level))
-        symbols = {k: context.parameter(owner(fiber), k, k, v) for k, v in own.items()}
+        symbols = {k: context.parameter(owner(fiber), k, key_letter(k), v) for k, v in own.items()}
         symbols.update(generic)
         fiber_symbols.append(symbols)
     numeric_fibers = [({**generic_numbers, **p}, w, a) for p, w, a in fiber_numbers]
@@ -149,8 +150,9 @@ def build(muscle: Muscle, context: Context) -> MusculotendonModel:
     gradient = [sympy.S.Zero] * n
     if muscle.geometry == "path":
         points = [context.via_point_position(
-            v.segment, context.parameter(name, f"point_{k}_x", "x", v.x), context.parameter(name, f"point_{k}_y", "y", v.y),
-            context.parameter(name, f"point_{k}_z", "z", v.z) if v.z else sympy.S.Zero)
+            v.segment, context.parameter(name, f"point_{k}_x", f"x_{k}", v.x),
+            context.parameter(name, f"point_{k}_y", f"y_{k}", v.y),
+            context.parameter(name, f"point_{k}_z", f"z_{k}", v.z) if v.z else sympy.S.Zero)
             for k, v in enumerate(muscle.path)]
         path = sympy.Add(*(sympy.sqrt(sum((bi - ai) ** 2 for ai, bi in zip(a, b))) for a, b in zip(points, points[1:])))
         geometric_length = context.at_initial_state(path)
@@ -218,8 +220,8 @@ def build(muscle: Muscle, context: Context) -> MusculotendonModel:
             excitation = context.symbol(f"{who}.excitation", "e", who)
             state = context.symbol(f"{who}.activation", "a", who)
             model = activation_models.first_order(
-                excitation, state, context.parameter(who, "rise_time", r"T_{rise}", fiber.activation.rise_time),
-                context.parameter(who, "fall_time", r"T_{fall}", fiber.activation.fall_time), fiber.activation.level)
+                excitation, state, context.parameter(who, "rise_time", r"T_{\mathrm{rise}}", fiber.activation.rise_time),
+                context.parameter(who, "fall_time", r"T_{\mathrm{fall}}", fiber.activation.fall_time), fiber.activation.level)
             inputs.append(excitation)
             states += list(model.states)
             rates += list(model.rates)
@@ -231,9 +233,9 @@ def build(muscle: Muscle, context: Context) -> MusculotendonModel:
             if missing:
                 raise KeyError(f"Virtual Muscle activation needs {', '.join(missing)}, "
                                f"which parameter set '{fiber.parameter_set}' lacks; give them under overrides")
-            firing = context.symbol(f"{who}.firing_rate", "f_{env}", who)
+            firing = context.symbol(f"{who}.firing_rate", r"f_{\mathrm{env}}", who)
             model = activation_models.virtual_muscle(
-                firing, L, V, symbols, lambda state: context.symbol(f"{who}.{state}", state, who),
+                firing, L, V, symbols, lambda state: context.symbol(f"{who}.{state}", key_letter(state), who),
                 initial_fascicle / muscle.optimal_fascicle_length, slow="cY" in numbers)
             inputs.append(firing)
             states += list(model.states)
@@ -244,7 +246,7 @@ def build(muscle: Muscle, context: Context) -> MusculotendonModel:
         outputs[f"activation.{fiber.name}" if not single else "activation"] = a
 
     # Components.
-    frozen = context.parameter(name, "frozen_fascicle_length", r"L_{frozen}",
+    frozen = context.parameter(name, "frozen_fascicle_length", r"L_{\mathrm{frozen}}",
                                initial_fascicle / muscle.optimal_fascicle_length) if muscle.force_length == "frozen" else None
 
     def fiber_term(symbols, at_velocity) -> tuple[sympy.Expr, sympy.Expr, sympy.Expr]:
