@@ -29,6 +29,15 @@ def compiled_chain(links: int):
     return symbolic_chain(links).compile()
 
 
+@functools.lru_cache(maxsize=None)
+def preflex_variants():
+    """The preflex study's results (``preflex.run()``, the slowest study), computed once per session."""
+    from nmsgen.studies import preflex
+
+    variants, _ = preflex.run()
+    return variants
+
+
 @pytest.fixture(scope="session")
 def arm():
     return compiled_bundled("chapter_arm")

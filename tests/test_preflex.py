@@ -9,12 +9,12 @@ import pytest
 from nmsgen.impedance import EndpointImpedance, directions
 from nmsgen.studies import preflex
 
-from conftest import compiled_bundled
+from conftest import compiled_bundled, preflex_variants
 
 
 @pytest.fixture(scope="module")
 def study():
-    variants, _ = preflex.run()
+    variants = preflex_variants()
     return variants, preflex.evaluate_claims(variants)
 
 

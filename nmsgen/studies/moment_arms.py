@@ -29,6 +29,7 @@ from ..errors import ModelError
 from ..models import bundled_spec
 from ..symbolic_model import load
 from .figures import pyplot, save
+from .markdown import table
 
 
 @dataclass(frozen=True)
@@ -126,7 +127,7 @@ def reproduce(directory: str | Path) -> Path:
         shares = dominant_axes(model, muscle)
         out = model.muscle(muscle, model.initial_state)
         arms = ", ".join(f"{c} {1e3 * out[f'moment_arm.{c}']:+.1f}" for c in model.coordinates)
-        rows.append(f"| {muscle} | {arms} | " + ", ".join(f"{c} {100 * v:.0f} %" for c, v in shares.items()) + " |")
+        rows.append([muscle, arms, ", ".join(f"{c} {100 * v:.0f} %" for c, v in shares.items())])
     lines = [
         "# Example A2 — multi-axis moment arms", "",
         "Brown & Loeb (2000), example A2 (Figs. 10.3, 10.4), after Young, Scott & Loeb (1993). Model: "
@@ -136,7 +137,7 @@ def reproduce(directory: str | Path) -> Path:
         "## Moment arms at neutral (mm) and dominant axis over the range of motion", "",
         "Dominant axis: share of the sampled postures (each coordinate swept over its range, 31 samples, the others "
         "neutral) at which that axis has the largest |r|.", "",
-        "| muscle | moment arms at neutral (mm) | dominant axis |", "|---|---|---|", *rows, "",
+        *table(["muscle", "moment arms at neutral (mm)", "dominant axis"], rows), "",
         "## Claims", "",
         f"1. A muscle classed as an ankle flexor/extensor can have a larger moment arm about another axis — "
         f"{'**reproduced**' if claim1 else '**not reproduced**'}: over flexion "

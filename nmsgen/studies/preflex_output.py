@@ -11,6 +11,7 @@ import numpy as np
 from ..impedance import Ellipse
 from . import preflex
 from .figures import pyplot, save
+from .markdown import table
 from .preflex import CLAIMS, DIRECTIONS, EXTRA_SETS, PATTERNS, SETS, Variant
 
 COLOURS = {"horizontal": "tab:blue", "45 deg up": "tab:green", "45 deg down": "tab:red"}
@@ -218,9 +219,8 @@ def write_report(variants: dict[str, Variant], claims: dict[str, dict], timings:
              "Models: `preflex_arm.toml` (sets I, II, III, FV-only) and `preflex_arm_tendons.toml` (set IV); "
              "each value's source is in the spec files. Recoil 2000 N for 10 ms at the hand; activations constant; "
              "100 ms simulated (CVODES, rtol 1e-8).", "",
-             "## Activation patterns (computed by static equilibrium)", "",
-             "| set | a_min | A | B | C | D | E | volumes A..E (mono F0·L0) | max equilibrium residual (N m) |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "## Activation patterns (computed by static equilibrium)", ""]
+    rows = []
     for s in SETS + EXTRA_SETS:
         v = variants[s]
         cells = []
@@ -229,44 +229,45 @@ def write_report(variants: dict[str, Variant], claims: dict[str, dict], timings:
                       .replace("shoulder", "sh").replace("elbow", "el"): a for m, a in v.activations[p].items() if a > 1e-12}
             cells.append(", ".join(f"{m} {a:.4f}" for m, a in active.items()))
         volumes = ", ".join(f"{preflex.volume(v.activations[p], v.model):.3f}" for p in PATTERNS)
-        lines.append(f"| {s} | {v.a_min['A']:.4f} | " + " | ".join(cells) + f" | {volumes} | {max(v.residual.values()):.1e} |")
+        rows.append([s, f"{v.a_min['A']:.4f}", *cells, volumes, f"{max(v.residual.values()):.1e}"])
+    lines += table(["set", "a_min", *PATTERNS, "volumes A..E (mono F0·L0)", "max equilibrium residual (N m)"], rows)
     lines += ["", "C, D and E activate the same volume (the chapter's statement), as the table's volumes show.", "",
-              "## Claims of section 3.4", "", "| claim | measure | our numbers | reproduced |", "|---|---|---|---|"]
-    for key, (claim, measure) in CLAIMS.items():
-        result = claims[key]
-        lines.append(f"| {claim} | {measure} | {result['numbers']} | {'yes' if result['holds'] else '**no**'} |")
+              "## Claims of section 3.4", ""]
+    lines += table(["claim", "measure", "our numbers", "reproduced"],
+                   [[claim, measure, claims[key]["numbers"], "yes" if claims[key]["holds"] else "**no**"]
+                    for key, (claim, measure) in CLAIMS.items()])
     lines += ["", "Unreproduced claims are reported as they are; no parameter was tuned to make a claim hold.", "",
-              "## Hand displacement at 100 ms (cm): gun horizontal / 45° up / 45° down", "",
-              "| set | " + " | ".join(PATTERNS) + " |", "|---|" + "---|" * len(PATTERNS)]
-    for s in SETS + EXTRA_SETS:
-        cells = ["/".join(f"{100 * preflex.displacement(variants[s], p, k):.1f}" for k in DIRECTIONS) for p in PATTERNS]
-        lines.append(f"| {s} | " + " | ".join(cells) + " |")
+              "## Hand displacement at 100 ms (cm): gun horizontal / 45° up / 45° down", ""]
+    lines += table(["set", *PATTERNS], [
+        [s, *("/".join(f"{100 * preflex.displacement(variants[s], p, k):.1f}" for k in DIRECTIONS) for p in PATTERNS)]
+        for s in SETS + EXTRA_SETS])
     lines += ["", "## Impedance at the initial posture", "",
               "Stiffness K (N/m) from 1 cm displacements in 24 directions and exactly from the Jacobian (gravity "
               "term included; the table also gives the muscles' part without it); viscosity B (N s/m) from 10 cm/s "
               "movements in 24 directions and from the per-direction one-sided Jacobian (ellipse fit residual given). "
               "With tendons (IV) the measurement is quasi-static: fascicles in equilibrium with their tendons "
               "(see `nmsgen/impedance.py`). Axes are the symmetric part's eigenvalues; 'unstable' = not positive definite; "
-              "'zero' = no impedance at all (no velocity dependence in sets I and II; no muscle stiffness in set I).", "",
-              "| set-pattern | K axes (measured fit) | K axes (Jacobian) | K axes w/o gravity | K antisym. | "
-              "B axes (measured fit) | B axes (Jacobian fit, residual) |", "|---|---|---|---|---|---|---|"]
+              "'zero' = no impedance at all (no velocity dependence in sets I and II; no muscle stiffness in set I).", ""]
 
     def axes(info: Ellipse) -> str:
         return info.describe()
 
     from ..impedance import ellipse
 
+    rows = []
     for s in SETS:
         for p in PATTERNS:
             d = variants[s].impedance[p]
-            lines.append(f"| {s}-{p} | {axes(ellipse(d['stiffness_measured'].matrix))} | {axes(d['stiffness_ellipse'])} | "
-                         f"{axes(d['stiffness_ellipse_without_gravity'])} | {d['stiffness_ellipse'].antisymmetric:.0f} | "
-                         f"{axes(ellipse(d['viscosity_measured'].matrix))} | {axes(d['viscosity_ellipse'])}, "
-                         f"{d['viscosity_fit_residual']:.2f} |")
+            rows.append([f"{s}-{p}", axes(ellipse(d["stiffness_measured"].matrix)), axes(d["stiffness_ellipse"]),
+                         axes(d["stiffness_ellipse_without_gravity"]), f"{d['stiffness_ellipse'].antisymmetric:.0f}",
+                         axes(ellipse(d["viscosity_measured"].matrix)),
+                         f"{axes(d['viscosity_ellipse'])}, {d['viscosity_fit_residual']:.2f}"])
+    lines += table(["set-pattern", "K axes (measured fit)", "K axes (Jacobian)", "K axes w/o gravity", "K antisym.",
+                    "B axes (measured fit)", "B axes (Jacobian fit, residual)"], rows)
     lines += ["", "## Which muscles and components produce the viscosity", "",
               "Mean over 8 directions of |B_part v̂| (N s/m), the exact one-sided viscosity split by source "
-              "(`EndpointImpedance.viscosity_attribution`); components summed over muscles, muscles over components.", "",
-              "| set-pattern | force-velocity | passive stretch (viscous) | other | by muscle |", "|---|---|---|---|---|"]
+              "(`EndpointImpedance.viscosity_attribution`); components summed over muscles, muscles over components.", ""]
+    rows = []
     for s in ("III", "IV"):
         for p in "CDE":
             parts = variants[s].impedance[p]["viscosity_attribution"]
@@ -278,7 +279,8 @@ def write_report(variants: dict[str, Variant], claims: dict[str, dict], timings:
                 if ":" in k:
                     muscles[k.split(":")[0]] = muscles.get(k.split(":")[0], 0.0) + v
             ranked = ", ".join(f"{m} {v:.0f}" for m, v in sorted(muscles.items(), key=lambda item: -item[1]) if v >= 1)
-            lines.append(f"| {s}-{p} | {fv:.0f} | {stretch:.1f} | {other:.2g} | {ranked} |")
+            rows.append([f"{s}-{p}", f"{fv:.0f}", f"{stretch:.1f}", f"{other:.2g}", ranked])
+    lines += table(["set-pattern", "force-velocity", "passive stretch (viscous)", "other", "by muscle"], rows)
     lines += ["", "## Figures", ""] + [f"![{name}]({path.name})" for name, path in figures.items()]
     lines += ["", "## Run time", "", ", ".join(f"{k.replace('_', ' ')} {v:.1f} s" for k, v in timings.items()), ""]
     report = directory / "preflex.md"
@@ -303,17 +305,17 @@ def write_knockout_report(baseline: dict[str, Variant], knocked: dict[str, Varia
     """What the knocked-out component contributes: the study's measures with and without it."""
     lines = [f"# Preflex study: knockout — {description}", "",
              "Hand displacement at 100 ms (cm), baseline → knockout, per gun direction "
-             "(horizontal / 45° up / 45° down); the knockout's full report is in `knockout/`.", "",
-             "| set | " + " | ".join(PATTERNS) + " |", "|---|" + "---|" * len(PATTERNS)]
+             "(horizontal / 45° up / 45° down); the knockout's full report is in `knockout/`.", ""]
+    rows = []
     for s in SETS + EXTRA_SETS:
         cells = []
         for p in PATTERNS:
             cells.append(" / ".join(f"{100 * preflex.displacement(baseline[s], p, k):.1f}→"
                                     f"{100 * preflex.displacement(knocked[s], p, k):.1f}" for k in DIRECTIONS))
-        lines.append(f"| {s} | " + " | ".join(cells) + " |")
-    lines += ["", "Mean viscosity and stiffness (mean eigenvalue of the symmetric part, exact), baseline → knockout:", "",
-              "| set-pattern | viscosity (N s/m) | stiffness (N/m) | posture held (max equilibrium residual, N m) |",
-              "|---|---|---|---|"]
+        rows.append([s, *cells])
+    lines += table(["set", *PATTERNS], rows)
+    lines += ["", "Mean viscosity and stiffness (mean eigenvalue of the symmetric part, exact), baseline → knockout:", ""]
+    rows = []
     for s in SETS:
         for p in PATTERNS:
             b, k = baseline[s].impedance[p], knocked[s].impedance[p]
@@ -321,8 +323,11 @@ def write_knockout_report(baseline: dict[str, Variant], knocked: dict[str, Varia
                 value = float(np.mean(data[key].axes))
                 return f"{0.0 if abs(value) < 0.5 else value:.0f}"
 
-            lines.append(f"| {s}-{p} | {mean(b, 'viscosity_ellipse')} → {mean(k, 'viscosity_ellipse')} | "
-                         f"{mean(b, 'stiffness_ellipse')} → {mean(k, 'stiffness_ellipse')} | {knocked[s].residual[p]:.1e} |")
+            rows.append([f"{s}-{p}", f"{mean(b, 'viscosity_ellipse')} → {mean(k, 'viscosity_ellipse')}",
+                         f"{mean(b, 'stiffness_ellipse')} → {mean(k, 'stiffness_ellipse')}",
+                         f"{knocked[s].residual[p]:.1e}"])
+    lines += table(["set-pattern", "viscosity (N s/m)", "stiffness (N/m)",
+                    "posture held (max equilibrium residual, N m)"], rows)
     report = directory / "preflex_knockout.md"
     report.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return report

@@ -22,6 +22,7 @@ from ..compiled import CompiledModel
 from ..models import bundled_spec
 from ..symbolic_model import SymbolicModel, load
 from .figures import pyplot, save
+from .markdown import table
 
 #: (ankle angle, knee flexion) in degrees, upright to crouched. 90° ankle = shank vertical.
 POSTURES_DEG: tuple[tuple[float, float], ...] = ((90, 0), (85, 10), (80, 25), (75, 45), (70, 70), (70, 100))
@@ -98,6 +99,13 @@ def _figure(three: CompiledModel, results: list[PostureResult], directory: Path)
     return save(fig, directory, "zajac_gordon")
 
 
+def _soleus_table(results: list[PostureResult]) -> list[str]:
+    """The induced accelerations (rad/s²) at each posture as a Markdown table."""
+    return table(["ankle (deg)", "knee flexion (deg)", "2-seg ankle", "3-seg ankle", "3-seg knee", "knee extends"],
+                 [[f"{r.ankle_deg:g}", f"{r.knee_deg:g}", f"{r.two_segment_ankle:+.3f}", f"{r.three_segment_ankle:+.3f}",
+                   f"{r.three_segment_knee:+.3f}", "yes" if r.knee_extends else "no"] for r in results])
+
+
 def _equation_block(model: SymbolicModel) -> str:
     return f"$$\n{model.equations_latex()}\n$$"
 
@@ -115,11 +123,6 @@ def reproduce(directory: str | Path) -> Path:
     figure = _figure(three, results, directory)
     ankle_both = all(r.two_segment_ankle > 0 and r.three_segment_ankle > 0 for r in results)
     knee_all = all(r.knee_extends for r in results)
-    rows = "\n".join(
-        f"| {r.ankle_deg:g} | {r.knee_deg:g} | {r.two_segment_ankle:+.3f} | {r.three_segment_ankle:+.3f} | "
-        f"{r.three_segment_knee:+.3f} | {'yes' if r.knee_extends else 'no'} |"
-        for r in results
-    )
     extends_where = [f"{r.ankle_deg:g}°/{r.knee_deg:g}°" for r in results if r.knee_extends]
     lines = [
         "# Example A1 — Zajac & Gordon: two vs three segments",
@@ -155,9 +158,7 @@ def reproduce(directory: str | Path) -> Path:
         f"Accelerations induced by {SOLEUS_TORQUE:g} N m of ankle plantarflexor torque alone, at zero",
         "velocity (rad/s²; ankle + = extension; knee − = extension).",
         "",
-        "| ankle (deg) | knee flexion (deg) | 2-seg ankle | 3-seg ankle | 3-seg knee | knee extends |",
-        "|---|---|---|---|---|---|",
-        rows,
+        *_soleus_table(results),
         "",
         "Claim: the torque extends the ankle in both models — "
         + ("**reproduced** at every posture." if ankle_both else "**not reproduced** at every posture."),
