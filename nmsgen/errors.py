@@ -25,3 +25,8 @@ class ModelError(NmsgenError):
 
 class ToolchainError(NmsgenError):
     """An external tool (the C compiler) is missing or failed."""
+
+
+class CacheError(ToolchainError):
+    """The C library cache cannot be used: unwritable, or not private to this user (a file or
+    directory owned by someone else, writable by group or others, or a symbolic link)."""
