@@ -60,13 +60,13 @@ CHECKING_COMPILER = textwrap.dedent("""\
 
 
 def _job(tmp_path: Path, cache: Path, flavour: str = "sine", barrier: str = "-", index: int = 0,
-         count: int = 1, env: dict | None = None, user: int | None = None) -> subprocess.Popen:
+         count: int = 1, env: dict | None = None) -> subprocess.Popen:
     script = tmp_path / "job.py"
     if not script.exists():
         script.write_text(JOB)
     return subprocess.Popen([sys.executable, str(script), str(cache), flavour, barrier, str(index), str(count)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env={**os.environ, **(env or {})}, user=user)
+                            env={**os.environ, **(env or {})})
 
 
 def _run(tmp_path: Path, cache: Path, flavour: str = "sine", **options) -> subprocess.CompletedProcess:
