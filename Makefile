@@ -9,7 +9,7 @@ OPENSIM_VENV := .venv-opensim
 OPENSIM_INSTALLED := $(OPENSIM_VENV)/.installed
 MODELS := $(wildcard nmsgen/models/*.toml)
 
-.PHONY: demo reproduce test crosscheck bench generate clean
+.PHONY: demo reproduce test crosscheck bench bench-quick wheel-check generate clean
 
 $(INSTALLED): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -49,6 +49,11 @@ crosscheck: $(INSTALLED)
 ## bench: benchmarks side by side with the peers (PyDy, MuJoCo, OpenSim); prints ratios
 bench: $(BENCH_INSTALLED) $(OPENSIM_INSTALLED)
 	NMSGEN_OPENSIM_PYTHON=$(OPENSIM_VENV)/bin/python $(BIN)/python tests/benchmarks/run.py
+
+## wheel-check: build the wheel, install it into a fresh venv outside the repository and, from a
+## directory outside it, compile a bundled model, `nmsgen generate` and `nmsgen reproduce zajac-gordon`
+wheel-check:
+	PYTHON=$(PYTHON) tests/wheel_check.sh
 
 ## generate: regenerate generated/ from the bundled specs
 generate: $(INSTALLED)

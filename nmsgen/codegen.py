@@ -1,14 +1,17 @@
 """Stage 3: render a symbolic model into a standalone Python module (text) from ``templates/``.
 
 The module builds CasADi ``Function``s from SymPy's common-subexpression (CSE) output; see
-``templates/model_module.py.tmpl`` for what it defines. Output is deterministic: the same spec
-gives byte-identical text (no time stamps, absolute paths or hash-ordered containers).
+``templates/model_module.py.tmpl`` for what it defines. The template is package data: the
+top-level ``templates/`` directory is installed as ``nmsgen.templates`` (pyproject's
+``package-dir``) and read with :mod:`importlib.resources`. Output is deterministic: the same spec
+text gives byte-identical text whatever the current directory or hash seed (no time stamps,
+absolute paths, file look-ups or hash-ordered containers).
 """
 from __future__ import annotations
 
-import hashlib
 import re
 import string
+from importlib import resources
 from pathlib import Path
 
 import sympy
@@ -17,7 +20,7 @@ from sympy.printing.pycode import PythonCodePrinter
 from . import __version__
 from .symbolic_model import SymbolicModel
 
-TEMPLATE_DIRECTORY = Path(__file__).resolve().parent.parent / "templates"
+TEMPLATE_PACKAGE = "nmsgen.templates"
 MODULE_TEMPLATE = "model_module.py.tmpl"
 
 
@@ -101,11 +104,15 @@ def _evaluation_order(definitions: dict[sympy.Symbol, sympy.Expr]) -> list[sympy
     return order
 
 
+def module_template() -> string.Template:
+    """The generated module's template, read from the installed package data."""
+    source = resources.files(TEMPLATE_PACKAGE).joinpath(MODULE_TEMPLATE)
+    return string.Template(source.read_text(encoding="utf-8"))
+
+
 def spec_digest(model: SymbolicModel) -> str:
-    """SHA-256 of the spec file's bytes (empty string's digest for specs parsed from text)."""
-    path = Path(model.spec.file)
-    data = path.read_bytes() if path.is_file() else b""
-    return hashlib.sha256(data).hexdigest()
+    """SHA-256 (hex) of the spec's TOML text, recorded when it was parsed (no file is read)."""
+    return model.spec.source_sha256
 
 
 def generate_module(model: SymbolicModel) -> str:
@@ -180,8 +187,7 @@ def generate_module(model: SymbolicModel) -> str:
     equilibrium_states = tuple(n_base + state_names.index(m.fascicle_length_state.name)
                                for m in muscles if m.fascicle_length_state is not None)
     spec = model.spec
-    template = string.Template((TEMPLATE_DIRECTORY / MODULE_TEMPLATE).read_text(encoding="utf-8"))
-    return template.substitute(
+    return module_template().substitute(
         name=spec.name,
         name_repr=repr(spec.name),
         version=__version__,

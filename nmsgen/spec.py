@@ -6,6 +6,7 @@ is ever evaluated. Every error names the file, the field and the problem
 """
 from __future__ import annotations
 
+import hashlib
 import math
 import re
 import tomllib
@@ -143,6 +144,8 @@ class Spec:
     points: tuple[NamedPoint, ...]
     forces: tuple[PointForce, ...]
     muscles: tuple[Muscle, ...] = ()
+    #: SHA-256 (hex) of the TOML text the spec was parsed from (UTF-8), set by :func:`parse_spec`.
+    source_sha256: str = ""
 
     @property
     def coordinates(self) -> tuple[Coordinate, ...]:
@@ -270,7 +273,10 @@ def parse_spec(text: str, file: str = "<string>") -> Spec:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise SpecError(file, "", f"not valid TOML: {error}") from None
-    return _Validator(file).spec(data)
+    from dataclasses import replace
+
+    digest = hashlib.sha256(text.encode("utf-8", "surrogatepass")).hexdigest()
+    return replace(_Validator(file).spec(data), source_sha256=digest)
 
 
 class _Validator:

@@ -1,6 +1,7 @@
 """Generated code: deterministic, up to date in generated/, standalone, and C-compilable."""
 from __future__ import annotations
 
+import hashlib
 import importlib.util
 import os
 import subprocess
@@ -30,6 +31,35 @@ def test_generation_is_byte_identical_across_processes_and_hash_seeds():
         outputs.append(run.stdout)
     assert outputs[0] == outputs[1]
     assert outputs[0].decode() == generate_module(symbolic_bundled("chapter_arm"))
+
+
+GENERATE_FROM_TEXT = (
+    "import sys, pathlib, nmsgen; from nmsgen.codegen import generate_module; "
+    "text = pathlib.Path(sys.argv[1]).read_text(encoding='utf-8'); "
+    "sys.stdout.write(generate_module(nmsgen.derive(nmsgen.parse_spec(text, 'arm.toml'))))"
+)
+
+
+def test_spec_parsed_from_text_gives_the_same_bytes_from_any_directory_and_hash_seed(tmp_path):
+    """The header's digest hashes the spec text, never a file of the spec's name in the cwd."""
+    text = bundled_spec("chapter_arm").read_text(encoding="utf-8")
+    source = tmp_path / "elsewhere" / "input.toml"
+    source.parent.mkdir()
+    source.write_text(text, encoding="utf-8")
+    plain, decoy = tmp_path / "plain", tmp_path / "decoy"
+    plain.mkdir()
+    decoy.mkdir()
+    (decoy / "arm.toml").write_text(text.replace("chapter's", "a decoy's"), encoding="utf-8")
+    outputs = []
+    for directory, seed in ((plain, "0"), (decoy, "0"), (decoy, "4242")):
+        environment = dict(os.environ, PYTHONHASHSEED=seed)
+        run = subprocess.run([sys.executable, "-c", GENERATE_FROM_TEXT, str(source)], cwd=directory,
+                             capture_output=True, env=environment, check=True)
+        outputs.append(run.stdout)
+    assert outputs[1] == outputs[0]
+    assert outputs[2] == outputs[0]
+    expected = hashlib.sha256(text.encode("utf-8")).hexdigest()
+    assert f"Spec SHA-256: {expected}\n" in outputs[0].decode()
 
 
 @pytest.mark.parametrize("name", bundled_names())
