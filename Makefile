@@ -9,7 +9,7 @@ OPENSIM_VENV := .venv-opensim
 OPENSIM_INSTALLED := $(OPENSIM_VENV)/.installed
 MODELS := $(wildcard nmsgen/models/*.toml)
 
-.PHONY: demo reproduce test crosscheck bench bench-quick wheel-check generate clean
+.PHONY: demo reproduce test crosscheck bench bench-quick no-stray-logs wheel-check generate clean
 
 $(INSTALLED): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -48,7 +48,17 @@ crosscheck: $(INSTALLED)
 
 ## bench: benchmarks side by side with the peers (PyDy, MuJoCo, OpenSim); prints ratios
 bench: $(BENCH_INSTALLED) $(OPENSIM_INSTALLED)
-	NMSGEN_OPENSIM_PYTHON=$(OPENSIM_VENV)/bin/python $(BIN)/python tests/benchmarks/run.py
+	NMSGEN_OPENSIM_PYTHON=$(CURDIR)/$(OPENSIM_VENV)/bin/python $(BIN)/python tests/benchmarks/run.py
+	@$(MAKE) --no-print-directory no-stray-logs
+
+## bench-quick: every bench section at its smallest size, the same ratios (CI runs it; ~2 min)
+bench-quick: $(BENCH_INSTALLED) $(OPENSIM_INSTALLED)
+	NMSGEN_OPENSIM_PYTHON=$(CURDIR)/$(OPENSIM_VENV)/bin/python $(BIN)/python tests/benchmarks/run.py --quick
+	@$(MAKE) --no-print-directory no-stray-logs
+
+# OpenSim writes opensim.log into its working directory; the bench must run it elsewhere.
+no-stray-logs:
+	@test ! -e opensim.log || { echo "opensim.log was written into the repository"; exit 1; }
 
 ## wheel-check: build the wheel, install it into a fresh venv outside the repository and, from a
 ## directory outside it, compile a bundled model, `nmsgen generate` and `nmsgen reproduce zajac-gordon`

@@ -5,7 +5,9 @@ OpenSim bundles its own CasADi). Run with the Python that has OpenSim 4.6::
 
     python tests/benchmarks/opensim_arm.py --out results.json [--patterns ABCDE] [--quick]
 
-Prints a one-line summary to stderr and writes timings and hand positions as JSON.
+Prints a one-line summary to stderr and writes timings and hand positions as JSON. OpenSim
+writes its log (opensim.log) into the current directory: the script works in a temporary
+directory, removed at the end, so nothing lands where it is started.
 
 Model (SI units, planar in x-y, gravity 9.81 m/s^2 along -y), built to match
 ``nmsgen/models/preflex_arm_tendons.toml``:
@@ -68,7 +70,9 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -329,6 +333,18 @@ def main() -> None:
                         help=f"minimal activation of the patterns (default {A_MIN}, the brief's value)")
     parser.add_argument("--repeats", type=int, default=4, help="times the 15 runs are executed (default 4 = 60 runs)")
     args = parser.parse_args()
+    output = os.path.abspath(args.out)
+    with tempfile.TemporaryDirectory(prefix="nmsgen-opensim-") as scratch:
+        started_in = os.getcwd()
+        os.chdir(scratch)  # OpenSim's opensim.log goes here
+        try:
+            run(args, output)
+        finally:
+            os.chdir(started_in)
+
+
+def run(args: argparse.Namespace, output: str) -> None:
+    """Build the arm, check its initial state, time the runs and write the JSON to ``output``."""
     patterns = "A" if args.quick else "".join(p for p in args.patterns.upper() if p in PATTERNS)
     directions = {"horizontal": DIRECTIONS["horizontal"]} if args.quick else DIRECTIONS
     repeats = 1 if args.quick else args.repeats
@@ -413,12 +429,12 @@ def main() -> None:
             f"{fl09:.4f}, a_min = {args.a_min} was used; the value balancing gravity exactly with these curves is {a_min_opensim:.5f}). "
             "Recoil as a PrescribedForce with a piecewise-linear time function (off 1 ns after 10 ms)."),
     }
-    with open(args.out, "w") as handle:
+    with open(output, "w") as handle:
         json.dump(result, handle, indent=2)
     total = result["total_60_s"] if result["total_60_s"] is not None else result["total_executed_s"]
     log(f"OpenSim {result['opensim_version']}: {len(per_simulation)} runs, mean {mean*1e3:.1f} ms per simulation, "
         f"total {total:.2f} s ({'60 runs' if result['total_60_s'] is not None else 'executed runs'}), "
-        f"unperturbed drift (A) {result['unperturbed_drift_m']:.2e} m; wrote {args.out}")
+        f"unperturbed drift (A) {result['unperturbed_drift_m']:.2e} m; wrote {output}")
 
 
 if __name__ == "__main__":

@@ -6,7 +6,7 @@
 3. Evaluation time per call of the C-compiled dynamics and state Jacobian (inside a C loop),
    against MuJoCo's mj_forward.
 4. A 1-s simulation of the 3-link chain, RK4 at dt = 1e-4 in both engines, against MuJoCo.
-5. 1,000 batched 1-s simulations of the 3-link chain on both cores.
+5. 1,000 batched 1-s simulations of the 3-link chain on both cores, against MuJoCo's rollout.
 6. The stiff compliant-tendon muscle (example B1): CVODES (BDF) steps and time against RK4.
 7. The preflex study: cold (with derivation and compilation) and warm, and the same arm with
    OpenSim's Millard2012EquilibriumMuscle in a subprocess (``$NMSGEN_OPENSIM_PYTHON``: OpenSim
@@ -14,20 +14,25 @@
 8. Spatial models: derivation and compile time of a 6-segment chain and a 3-segment, 10-muscle leg.
 
 Timings are wall-clock medians of repeated runs on this machine; nothing here asserts a time.
-Results are printed and written to out/bench/results.json.
+Results are printed and written to out/bench/results.json (``--quick``: results-quick.json).
 
-Usage: python tests/benchmarks/run.py [--links 2,4,6,8,10,12] [--pydy-timeout 600] [--skip-pydy]
+``--quick`` (`make bench-quick`, run by CI so the benchmark cannot rot) runs every section at its
+smallest size (:data:`QUICK`) and prints the same side-by-side ratios, from fewer and smaller runs.
+
+Usage: python tests/benchmarks/run.py [--quick] [--links 2,4,6,8,10,12] [--pydy-timeout 600] [--skip-pydy]
 """
 from __future__ import annotations
 
 import argparse
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import casadi as ca
@@ -42,6 +47,23 @@ from nmsgen.simulate import _grid, output_times, simulate_batch, simulation_func
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
+
+
+@dataclass(frozen=True)
+class Sizes:
+    """Problem sizes of the sections."""
+
+    links: tuple[int, ...]               # planar chains of sections 1 and 2
+    batch_runs: int                      # section 5: simulations in the batch
+    repeats: int                         # section 7: timing repeats of the warm runs (median)
+    opensim_repeats: int                 # section 7: executions of OpenSim's 15 set-IV runs
+    spatial_links: int                   # section 8: spatial chain
+    leg_muscles: int                     # section 8: muscles of the spatial leg
+
+
+FULL = Sizes(links=(2, 4, 6, 8, 10, 12), batch_runs=1000, repeats=5, opensim_repeats=4, spatial_links=6,
+             leg_muscles=10)
+QUICK = Sizes(links=(2,), batch_runs=20, repeats=1, opensim_repeats=1, spatial_links=2, leg_muscles=2)
 
 
 def median_time(function, repeats: int = 5) -> float:
@@ -208,13 +230,13 @@ def section_single_simulation(directory: str) -> dict:
             "ratio": theirs / ours_c, "difference_rad": float(np.abs(final[:3] - mujoco_final).max())}
 
 
-def section_batch() -> dict:
-    print("\n## 5. 1,000 batched 1-s simulations of the 3-link chain (random initial angles), both cores")
+def section_batch(runs: int) -> dict:
+    print(f"\n## 5. {runs:,} batched 1-s simulations of the 3-link chain (random initial angles), both cores")
     model = nmsgen.derive(nmsgen.parse_spec(pendulum_chain_spec(3))).compile(fold_parameters=True)
     rng = np.random.default_rng(1)
-    starts = np.tile(model.initial_state, (1000, 1))
-    starts[:, :3] += rng.uniform(-0.3, 0.3, (1000, 3))
-    sample = list(range(0, 1000, 100))
+    starts = np.tile(model.initial_state, (runs, 1))
+    starts[:, :3] += rng.uniform(-0.3, 0.3, (runs, 3))
+    sample = list(range(0, runs, max(1, runs // 10)))
     reference = simulate_batch(model, 1.0, 0.01, starts[sample], rtol=1e-13, atol=1e-13).states[:, -1]
     results = {}
     print(f"{'method':<28} {'wall (s)':>9} {'max error at 1 s (rad)':>23}")
@@ -229,10 +251,12 @@ def section_batch() -> dict:
         error = float(np.abs(batch.states[sample, -1, :3] - reference[:, :3]).max())
         print(f"{name:<28} {wall:9.3f} {error:23.1e}")
         results[name] = {"wall_s": wall, "max_error_rad": error}
-    _, _, _, run = mujoco_rollout(3, starts[:, :3], 10_000, 1e-4, runs=1000, threads=2)
+    _, _, _, run = mujoco_rollout(3, starts[:, :3], 10_000, 1e-4, runs=runs, threads=2)
     wall = median_time(run, repeats=1)
     print(f"{'MuJoCo rollout dt=1e-4, 2 threads':<28} {wall:9.3f}")
     results["mujoco rollout dt=1e-4"] = {"wall_s": wall}
+    results["ratio_mujoco_over_rk4_1e-4"] = wall / results["rk4 dt=1e-4, C"]["wall_s"]
+    print(f"ratio MuJoCo / nmsgen, both dt=1e-4: {results['ratio_mujoco_over_rk4_1e-4']:.1f}x")
     return results
 
 
@@ -298,8 +322,9 @@ def _preflex_batches(variants) -> list:
     return batches
 
 
-def section_preflex(opensim_python: str | None) -> dict:
-    """The whole preflex study cold, the 60 perturbed simulations warm, and OpenSim's same arm."""
+def section_preflex(opensim_python: str | None, repeats: int, opensim_repeats: int) -> dict:
+    """The whole preflex study cold, the 60 perturbed simulations warm, and OpenSim's same arm
+    (its 15 set-IV runs executed ``opensim_repeats`` times)."""
     from nmsgen.studies import preflex
 
     print("\n## 7. The preflex study (section 3 of the chapter)")
@@ -315,35 +340,45 @@ def section_preflex(opensim_python: str | None) -> dict:
             for model, schedules, parameters in batches:
                 simulate_batch(model, 0.1, 0.01, None, schedules, parameters, rtol=tolerance, atol=tolerance * 1e-2)
         all_sixty()
-        warm = median_time(all_sixty, repeats=5)
+        warm = median_time(all_sixty, repeats=repeats)
         print(f"warm, the 60 perturbed simulations (4 sets x 5 patterns x 3 directions, CVODES rtol {tolerance:g}): "
               f"{warm * 1e3:.0f} ms ({warm / 60 * 1e3:.2f} ms per simulation)")
         results[f"warm_60_rtol_{tolerance:g}_s"] = warm
     if opensim_python is None:
         print("OpenSim: not available (set NMSGEN_OPENSIM_PYTHON to a Python with opensim installed)")
         return results
-    with tempfile.TemporaryDirectory() as directory:
+    executable = shutil.which(opensim_python)
+    if executable is None:
+        results["error"] = f"OpenSim: no executable Python at NMSGEN_OPENSIM_PYTHON={opensim_python!r}"
+        print(results["error"])
+        return results
+    # OpenSim writes opensim.log into its working directory: a temporary one.
+    with tempfile.TemporaryDirectory(prefix="nmsgen-opensim-") as directory:
         output = Path(directory) / "opensim.json"
-        run = subprocess.run([opensim_python, str(HERE / "opensim_arm.py"), "--out", str(output)],
-                             capture_output=True, text=True, timeout=3600)
+        run = subprocess.run([os.path.abspath(executable), str(HERE / "opensim_arm.py"), "--out", str(output),
+                              "--repeats", str(opensim_repeats)],
+                             capture_output=True, text=True, timeout=3600, cwd=directory)
         if run.returncode != 0:
-            print("OpenSim run failed:", run.stderr.strip().splitlines()[-1:] or "?")
+            results["error"] = "OpenSim run failed: " + " ".join(run.stderr.strip().splitlines()[-1:] or ["?"])
+            print(results["error"])
             return results
         theirs = json.loads(output.read_text())
     model, schedules, parameters = batches[-1]
     simulate_batch(model, 0.1, 0.01, None, schedules, parameters, rtol=1e-6, atol=1e-8)
     ours_iv = median_time(lambda: simulate_batch(model, 0.1, 0.01, None, schedules, parameters,
-                                                 rtol=1e-6, atol=1e-8), repeats=5) / len(schedules)
+                                                 rtol=1e-6, atol=1e-8), repeats=repeats) / len(schedules)
     print(f"OpenSim {theirs.get('opensim_version', '?')} (Millard2012EquilibriumMuscle, {theirs.get('integrator', '?')}, "
           f"accuracy {theirs.get('accuracy', '?')}): {theirs['mean_per_simulation_s'] * 1e3:.1f} ms per simulation, "
-          f"{theirs['total_60_s']:.2f} s for 60")
-    print(f"nmsgen set IV (compliant tendons, CVODES rtol 1e-6): {ours_iv * 1e3:.2f} ms per simulation; "
-          f"ratio OpenSim / nmsgen: {theirs['mean_per_simulation_s'] / ours_iv:.0f}x per simulation, "
-          f"{theirs['total_60_s'] / results['warm_60_rtol_1e-06_s']:.0f}x for the 60 (nmsgen warm, rtol 1e-6)")
+          f"{theirs['total_executed_s']:.2f} s for {theirs['runs_executed']}")
     results["opensim"] = theirs
     results["nmsgen_IV_per_simulation_s"] = ours_iv
     results["ratio_per_simulation"] = theirs["mean_per_simulation_s"] / ours_iv
-    results["ratio_60"] = theirs["total_60_s"] / results["warm_60_rtol_1e-06_s"]
+    ratios = f"{results['ratio_per_simulation']:.0f}x per simulation"
+    if theirs["total_60_s"] is not None:
+        results["ratio_60"] = theirs["total_60_s"] / results["warm_60_rtol_1e-06_s"]
+        ratios += f", {results['ratio_60']:.0f}x for the 60 (nmsgen warm, rtol 1e-6)"
+    print(f"nmsgen set IV (compliant tendons, CVODES rtol 1e-6): {ours_iv * 1e3:.2f} ms per simulation; "
+          f"ratio OpenSim / nmsgen: {ratios}")
     return results
 
 
@@ -360,37 +395,72 @@ def spatial_chain_spec(links: int) -> str:
     return "\n".join(lines)
 
 
-def spatial_leg_spec() -> str:
-    """A spatial leg: thigh (spherical hip), shank (knee hinge), foot (universal ankle), ten
-    via-point muscles (deterministic, plausible-looking attachments)."""
+LEG_SEGMENTS = (("thigh", 0.42, 7.0), ("shank", 0.4, 3.0), ("foot", 0.2, 1.0))
+LEG_PAIRS = (("pelvis", "thigh"), ("pelvis", "shank"), ("thigh", "shank"), ("thigh", "foot"), ("shank", "foot"))
+
+
+def _leg_skeleton() -> list[str]:
+    """The spatial leg's segments and joints: thigh (spherical hip), shank (knee hinge), foot
+    (universal ankle), hanging from a fixed pelvis."""
     lines = ["[model]", 'name = "spatial_leg"', "", "[[segments]]", 'name = "pelvis"', "length = 0.2", "fixed = true",
              "angle_deg = -90"]
-    for name, length, mass in (("thigh", 0.42, 7.0), ("shank", 0.4, 3.0), ("foot", 0.2, 1.0)):
+    for name, length, mass in LEG_SEGMENTS:
         lines += ["", "[[segments]]", f'name = "{name}"', f"length = {length}", f"mass = {mass}", "width = 0.08"]
     lines += ["", "[[joints]]", 'name = "hip"', 'type = "spherical"', 'axes = ["z", "x", "y"]', 'parent = "pelvis"',
               'child = "thigh"', "location = 0.0", "initial_angle_deg = [10, 5, 0]",
               "", "[[joints]]", 'name = "knee"', 'parent = "thigh"', 'child = "shank"', "initial_angle_deg = -20",
               "", "[[joints]]", 'name = "ankle"', 'type = "universal"', 'axes = ["z", "x"]', 'parent = "shank"',
               'child = "foot"', "initial_angle_deg = [90, 0]"]
+    return lines
+
+
+def _leg_attachments(muscles: int) -> list[tuple[tuple[str, str], tuple[str, str]]]:
+    """Each muscle's (segment, TOML position) at origin and insertion (deterministic)."""
     rng = np.random.default_rng(10)
-    pairs = [("pelvis", "thigh"), ("pelvis", "shank"), ("thigh", "shank"), ("thigh", "foot"), ("shank", "foot")]
-    for k in range(10):
-        origin, insertion = pairs[k % len(pairs)]
+    attachments = []
+    for k in range(muscles):
+        origin, insertion = LEG_PAIRS[k % len(LEG_PAIRS)]
         a = rng.uniform(-0.05, 0.05, 3)
         b = rng.uniform(-0.05, 0.05, 3)
+        attachments.append(((origin, f"[{0.1 + a[0]:.3f}, {a[1]:.3f}, {a[2]:.3f}]"),
+                            (insertion, f"[{0.05 + b[0]:.3f}, {b[1]:.3f}, {b[2]:.3f}]")))
+    return attachments
+
+
+def _leg_path_lengths(attachments) -> list[float]:
+    """Origin-to-insertion distance (m) of each muscle at the initial posture, from the
+    skeleton with a named point at every attachment (not timed)."""
+    lines = _leg_skeleton()
+    for k, ends in enumerate(attachments):
+        for end, (segment, position) in zip(("origin", "insertion"), ends):
+            lines += ["", "[[points]]", f'name = "{end}_{k}"', f'segment = "{segment}"', f"position = {position}"]
+    skeleton = nmsgen.derive(nmsgen.parse_spec("\n".join(lines), "bench_leg_skeleton.toml")).compile()
+    x0 = np.array(skeleton.initial_state)
+    return [float(np.linalg.norm(skeleton.point(f"insertion_{k}", x0)[0] - skeleton.point(f"origin_{k}", x0)[0]))
+            for k in range(len(attachments))]
+
+
+def spatial_leg_spec(muscles: int = 10) -> str:
+    """The spatial leg with ``muscles`` straight-line via-point muscles. Each muscle's rigid
+    tendon and optimal fascicle length are half its initial path length, so every fascicle starts
+    at L0 (a fixed tendon length would be longer than some of these paths)."""
+    lines = _leg_skeleton()
+    attachments = _leg_attachments(muscles)
+    for k, (((origin, start), (insertion, end)), length) in enumerate(zip(attachments, _leg_path_lengths(attachments))):
+        half = length / 2
         lines += ["", "[[muscles]]", f'name = "muscle_{k}"', "max_isometric_force = 1000.0",
-                  "optimal_fascicle_length = 0.1", "max_fascicle_length = 0.13", 'tendon = "rigid"',
-                  "tendon_length = 0.1", "activation = 0.1",
-                  f"path = [ {{ segment = \"{origin}\", position = [{0.1 + a[0]:.3f}, {a[1]:.3f}, {a[2]:.3f}] }}, "
-                  f"{{ segment = \"{insertion}\", position = [{0.05 + b[0]:.3f}, {b[1]:.3f}, {b[2]:.3f}] }} ]"]
+                  f"optimal_fascicle_length = {half!r}", f"max_fascicle_length = {1.3 * half!r}", 'tendon = "rigid"',
+                  f"tendon_length = {half!r}", "activation = 0.1",
+                  f"path = [ {{ segment = \"{origin}\", position = {start} }}, "
+                  f"{{ segment = \"{insertion}\", position = {end} }} ]"]
     return "\n".join(lines)
 
 
-def section_spatial() -> dict:
+def section_spatial(links: int, muscles: int) -> dict:
     print("\n## 8. Spatial models (SymPy KanesMethod): derivation and compile time")
     results = {}
-    for name, text in (("6-segment spatial chain", spatial_chain_spec(6)), ("spatial 3-segment, 10-muscle leg",
-                                                                               spatial_leg_spec())):
+    for name, text in ((f"{links}-segment spatial chain", spatial_chain_spec(links)),
+                       (f"spatial 3-segment, {muscles}-muscle leg", spatial_leg_spec(muscles))):
         start = time.perf_counter()
         model = nmsgen.derive(nmsgen.parse_spec(text, "bench.toml"))
         derived = time.perf_counter()
@@ -403,28 +473,50 @@ def section_spatial() -> dict:
     return results
 
 
+def peer_errors(results: dict) -> list[str]:
+    """Failures of a peer run (not timeouts): they fail the benchmark, after the results are written."""
+    errors = [results["preflex"]["error"]] if "error" in results["preflex"] else []
+    errors += [f"PyDy, {row['links']} links: {row['pydy']['error']}" for row in results["codegen"]
+               if row["pydy"] and "error" in row["pydy"]]
+    return errors
+
+
+def write_results(results: dict, path: Path) -> None:
+    """Write ``results`` as JSON to ``path`` atomically (temporary file, then rename)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    partial = path.with_name(f".{path.name}.partial")
+    partial.write_text(json.dumps(results, indent=2))
+    partial.replace(path)
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--links", default="2,4,6,8,10,12")
+    parser.add_argument("--quick", action="store_true", help="every section at its smallest size")
+    parser.add_argument("--links", help=f"chain sizes of sections 1 and 2 (default {','.join(map(str, FULL.links))}, "
+                                        f"quick {','.join(map(str, QUICK.links))})")
     parser.add_argument("--pydy-timeout", type=float, default=600.0)
     parser.add_argument("--skip-pydy", action="store_true")
     args = parser.parse_args(argv)
-    links = [int(n) for n in args.links.split(",")]
+    sizes = QUICK if args.quick else FULL
+    links = [int(n) for n in args.links.split(",")] if args.links else list(sizes.links)
     started = time.perf_counter()
-    results = {}
+    results = {"sizes": sizes.__dict__}
     with tempfile.TemporaryDirectory() as directory:
         results["instructions"] = section_instructions(links)
         results["evaluation"] = section_evaluation(directory)
         results["single_simulation"] = section_single_simulation(directory)
-        results["batch"] = section_batch()
+        results["batch"] = section_batch(sizes.batch_runs)
         results["stiff_muscle"] = section_stiff_muscle()
-        results["preflex"] = section_preflex(os.environ.get("NMSGEN_OPENSIM_PYTHON"))
-        results["spatial"] = section_spatial()
+        results["preflex"] = section_preflex(os.environ.get("NMSGEN_OPENSIM_PYTHON"), sizes.repeats,
+                                             sizes.opensim_repeats)
+        results["spatial"] = section_spatial(sizes.spatial_links, sizes.leg_muscles)
         results["codegen"] = section_codegen(links, args.pydy_timeout, args.skip_pydy)
-    output = ROOT / "out" / "bench"
-    output.mkdir(parents=True, exist_ok=True)
-    (output / "results.json").write_text(json.dumps(results, indent=2))
-    print(f"\nwrote {output / 'results.json'} ({time.perf_counter() - started:.0f} s)")
+    path = ROOT / "out" / "bench" / ("results-quick.json" if args.quick else "results.json")
+    write_results(results, path)
+    print(f"\nwrote {path} ({time.perf_counter() - started:.0f} s)")
+    errors = peer_errors(results)
+    if errors:
+        sys.exit("bench: " + "; ".join(errors))
 
 
 if __name__ == "__main__":
