@@ -2,8 +2,8 @@
 # `make wheel-check`: nmsgen as a user gets it. Builds the wheel from a copy of the source tree,
 # installs it into a fresh virtual environment outside the repository and, from a directory
 # outside the repository, compiles a bundled model through the Python API, runs
-# `nmsgen generate` on a bundled spec (its output must equal generated/) and
-# `nmsgen reproduce zajac-gordon`. Any failure (a missing template or spec, a module loaded from
+# `nmsgen generate` on every bundled spec (under another hash seed; the output must be
+# byte-identical to generated/) and `nmsgen reproduce zajac-gordon`. Any failure (a missing template or spec, a module loaded from
 # the source tree instead of the wheel) exits non-zero.
 #
 # Usage: tests/wheel_check.sh [SOURCE_DIRECTORY]   (default: this repository; PYTHON picks the
@@ -25,7 +25,7 @@ mkdir "$WORK/source"
 tar -C "$SOURCE" -c --exclude=.git --exclude='.venv*' --exclude=build --exclude=out \
     --exclude='*.egg-info' --exclude=.nmsgen-cache --exclude=__pycache__ --exclude='*.log' . \
     | tar -C "$WORK/source" -x
-cp "$SOURCE/generated/chapter_arm.py" "$WORK/expected_chapter_arm.py"
+cp -R "$SOURCE/generated" "$WORK/expected"
 
 step "fresh virtual environment in $WORK/venv"
 "$PYTHON" -m venv "$WORK/venv"
@@ -66,12 +66,15 @@ if rates.shape != x0.shape or not np.all(np.isfinite(rates)):
 print(f"chapter_arm compiled from {package.parent}: {model.n_states} states, finite dynamics")
 EOF
 
-step "nmsgen generate"
-SPEC="$("$VENV_PYTHON" -c 'from nmsgen.models import bundled_spec; print(bundled_spec("chapter_arm"))')"
-"$WORK/venv/bin/nmsgen" generate "$SPEC" -o generated
+step "nmsgen generate, every bundled spec"
+SPECS="$("$VENV_PYTHON" -c 'from nmsgen.models import bundled_names, bundled_spec
+print("\n".join(str(bundled_spec(name)) for name in bundled_names()))')"
+for spec in $SPECS; do
+    PYTHONHASHSEED=12345 "$WORK/venv/bin/nmsgen" generate "$spec" -o generated
+done
 test -s generated/chapter_arm.py
-cmp generated/chapter_arm.py "$WORK/expected_chapter_arm.py"
-echo "generated/chapter_arm.py is byte-identical to the source tree's generated/chapter_arm.py"
+diff -r generated "$WORK/expected"
+echo "generated/ is byte-identical to the source tree's generated/"
 
 step "nmsgen reproduce zajac-gordon"
 "$WORK/venv/bin/nmsgen" reproduce zajac-gordon -o zajac-gordon > reproduce.log
