@@ -32,7 +32,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import casadi as ca
@@ -500,7 +500,7 @@ def main(argv=None) -> None:
     sizes = QUICK if args.quick else FULL
     links = [int(n) for n in args.links.split(",")] if args.links else list(sizes.links)
     started = time.perf_counter()
-    results = {"sizes": sizes.__dict__}
+    results = {"sizes": asdict(sizes)}
     with tempfile.TemporaryDirectory() as directory:
         results["instructions"] = section_instructions(links)
         results["evaluation"] = section_evaluation(directory)
