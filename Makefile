@@ -11,7 +11,7 @@ MODELS := $(wildcard nmsgen/models/*.toml)
 # KaTeX (pinned in tests/katex/package-lock.json), the math parser tests/test_latex.py checks LaTeX with.
 KATEX := tests/katex/node_modules/katex/package.json
 
-.PHONY: demo reproduce test crosscheck bench generate katex clean
+.PHONY: demo reproduce test crosscheck bench bench-quick no-stray-logs wheel-check generate katex clean
 
 $(INSTALLED): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -57,7 +57,22 @@ crosscheck: $(INSTALLED)
 
 ## bench: benchmarks side by side with the peers (PyDy, MuJoCo, OpenSim); prints ratios
 bench: $(BENCH_INSTALLED) $(OPENSIM_INSTALLED)
-	NMSGEN_OPENSIM_PYTHON=$(OPENSIM_VENV)/bin/python $(BIN)/python tests/benchmarks/run.py
+	NMSGEN_OPENSIM_PYTHON=$(CURDIR)/$(OPENSIM_VENV)/bin/python $(BIN)/python tests/benchmarks/run.py
+	@$(MAKE) --no-print-directory no-stray-logs
+
+## bench-quick: every bench section at its smallest size, the same ratios (CI runs it; ~2 min)
+bench-quick: $(BENCH_INSTALLED) $(OPENSIM_INSTALLED)
+	NMSGEN_OPENSIM_PYTHON=$(CURDIR)/$(OPENSIM_VENV)/bin/python $(BIN)/python tests/benchmarks/run.py --quick
+	@$(MAKE) --no-print-directory no-stray-logs
+
+# OpenSim writes opensim.log into its working directory; the bench must run it elsewhere.
+no-stray-logs:
+	@test ! -e opensim.log || { echo "opensim.log was written into the repository"; exit 1; }
+
+## wheel-check: build the wheel, install it into a fresh venv outside the repository and, from a
+## directory outside it, compile a bundled model, `nmsgen generate` and `nmsgen reproduce zajac-gordon`
+wheel-check:
+	PYTHON=$(PYTHON) tests/wheel_check.sh
 
 ## generate: regenerate generated/ from the bundled specs
 generate: $(INSTALLED)
