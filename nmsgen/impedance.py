@@ -16,11 +16,31 @@ stay constant (reflex-free).
   lengthen: the Jacobian in direction v̂ is taken at an infinitesimal velocity along v̂, which
   picks each muscle's one-sided slope; an ellipse is then fitted over the directions, with its
   residual.
-* Quasi-static measurement with compliant tendons: the fascicles are in equilibrium with their
-  tendons. After a displacement they are re-equilibrated at the new posture; in steady motion
-  the tendon force, hence its length, is constant, so the fascicles take the whole path
-  velocity. The force a muscle transmits is then its fascicle (contractile) force, which equals
-  the tendon force at equilibrium.
+* Quasi-static measurement with compliant tendons (``tendon_rule``). After a displacement the
+  fascicles are re-equilibrated with their tendons at the new posture (zero velocity). A movement
+  at constant point velocity moves each path at a constant rate V, and the state probed is that
+  of steady motion, by one of two rules:
+
+  - ``"force_balance"`` (default): the junction mass is unaccelerated and stays so. Its
+    fascicle length ℓ and velocity v solve ``F_SE(L − ℓ) = F_CE(ℓ, v)`` (force balance) and
+    ``d(F_SE − F_CE)/dt = k_SE (V − v) − (∂F_CE/∂ℓ) v = 0`` at zero fascicle acceleration, with
+    ``k_SE = dF_SE/d(L − ℓ)``: the fascicle takes the share ``k_SE / (k_SE + ∂F_CE/∂ℓ)`` of the
+    path velocity, the tendon lengthens at the rest, and the force transmitted is the tendon's
+    (= the fascicle's). This is the state a constant-velocity ramp of the path settles into once
+    the junction mass's transient has decayed (to first order: the slow change of v along the
+    ramp is neglected); on the preflex arm it matches a direct simulation of the muscle to 0.05 %
+    (``tests/test_impedance_tendon.py``).
+  - ``"resting_fascicle"`` (the earlier rule): each fascicle keeps its resting length and takes
+    the whole path velocity, and its fascicle force is taken as the force transmitted. Fascicle
+    and tendon forces then differ by the whole viscous force; it overstates the force change of
+    a 10 cm/s movement by 8–11 % on the preflex arm (set IV).
+
+  Both rules give the same state at zero velocity, hence the same stiffness.
+* Non-equilibrium states: the impedance is that of a posture the model holds by itself. Each
+  measurement warns (:class:`ImpedanceWarning`, naming the joint accelerations and the holding
+  force) when the generalized forces at the probed posture do not balance to
+  ``EQUILIBRIUM_TOLERANCE`` of the largest force acting, and when a fit's residual exceeds
+  ``FIT_RESIDUAL_LIMIT`` (the matrix explains little of the measured forces).
 
 Attribution (``stiffness_attribution``, ``viscosity_attribution``): the exact matrices split into
 the contribution of gravity, of each muscle's changing moment arms ("geometry", dr/dq · F) and
@@ -40,6 +60,7 @@ df/dq) from the Jacobian stiffness.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import casadi as ca
@@ -47,6 +68,16 @@ import numpy as np
 
 from .compiled import CompiledModel
 from .errors import ModelError
+
+TENDON_RULES = ("force_balance", "resting_fascicle")
+EQUILIBRIUM_TOLERANCE = 1e-3   # largest |generalized force| / largest force acting at a joint
+FIT_RESIDUAL_LIMIT = 0.5       # relative RMS residual above which a fitted matrix is flagged
+STEADY_TOLERANCE = 1e-12       # steady-motion residual: force in F0, fascicle velocity in L0/s
+SLACK_FORCE = 1e-6             # F0: tendon force below which a muscle with no balance counts as slack
+
+
+class ImpedanceWarning(UserWarning):
+    """The probed state or a fit does not support an impedance reading (see the module doc)."""
 
 
 @dataclass(frozen=True)
@@ -95,22 +126,45 @@ class Measurement:
     residual: float
 
 
+@dataclass(frozen=True)
+class Imbalance:
+    """How far a posture (zero speeds, fascicles re-equilibrated) is from static equilibrium:
+    the joint accelerations it starts with (rad/s²), the force the point pushes with there (N; the
+    force needed to hold it), and the largest unbalanced generalized force relative to the largest
+    force acting at a joint (|gravity| + Σ |muscle torques|, per joint)."""
+
+    accelerations: np.ndarray
+    holding_force: np.ndarray
+    relative: float
+
+
 def directions(count: int) -> np.ndarray:
     angles = np.arange(count) * 2 * math.pi / count
     return np.stack([np.cos(angles), np.sin(angles)], axis=1)
 
 
-def _fit(probes: np.ndarray, forces: np.ndarray) -> Measurement:
+def _fit(probes: np.ndarray, forces: np.ndarray, what: str) -> Measurement:
+    """Least-squares matrix of ``forces ≈ −matrix · probes``; warns when the residual is large."""
     solution, *_ = np.linalg.lstsq(probes, -forces, rcond=None)
     matrix = solution.T
-    residual = float(np.linalg.norm(forces + probes @ matrix.T) / np.linalg.norm(forces))
+    size = np.linalg.norm(forces)
+    residual = float(np.linalg.norm(forces + probes @ matrix.T) / size) if size > 0 else float("nan")
+    if residual > FIT_RESIDUAL_LIMIT:
+        warnings.warn(f"{what}: the fitted matrix leaves a relative residual of {residual:.4f} "
+                      f"(> {FIT_RESIDUAL_LIMIT}): the restoring forces are not a linear impedance of the "
+                      f"probe; the matrix is not a stiffness or viscosity of this state", ImpedanceWarning,
+                      stacklevel=3)
     return Measurement(probes, forces, matrix, residual)
 
 
 class EndpointImpedance:
-    """Impedance of ``model`` at point ``point`` for one parameter vector and input vector."""
+    """Impedance of ``model`` at point ``point`` for one parameter vector and input vector;
+    ``tendon_rule`` is the steady motion of compliant fascicles (module doc)."""
 
-    def __init__(self, model: CompiledModel, point: str, parameters: np.ndarray, inputs: np.ndarray | None = None):
+    def __init__(self, model: CompiledModel, point: str, parameters: np.ndarray, inputs: np.ndarray | None = None,
+                 tendon_rule: str = "force_balance"):
+        if tendon_rule not in TENDON_RULES:
+            raise ModelError(f"tendon_rule: unknown rule {tendon_rule!r}; choose one of {', '.join(TENDON_RULES)}")
         if point not in model.points:
             raise ModelError(f"model '{model.name}' has no point '{point}'")
         if model.n_coordinates != 2 or model.point(point, model.initial_state,
@@ -121,6 +175,7 @@ class EndpointImpedance:
                              "through them); compile without fold_parameters")
         self.model = model
         self.point = point
+        self.tendon_rule = tendon_rule
         self.parameters = np.asarray(parameters, float)
         self.inputs = np.zeros(len(model.inputs)) if inputs is None else np.asarray(inputs, float)
         self._build()
@@ -129,32 +184,201 @@ class EndpointImpedance:
 
     def _build(self) -> None:
         model = self.model
-        n = model.n_coordinates
         x = ca.MX.sym("x", model.n_states)
         r = ca.MX.sym("r", len(model.inputs))
         p = ca.MX.sym("p", len(model.parameters))
-        extra = [p] if model.takes_parameters else []
-        forces = model.functions["forcing"](x, r, *extra)
-        path_velocity = {}
-        for name, outputs in model.muscles.items():
-            values = model.functions[f"muscle_{name}"](x, r, *extra)
-            values = dict(zip(outputs, values if isinstance(values, (list, tuple)) else [values]))
-            path_velocity[name] = values["path_velocity"]
+        forces = model.functions["forcing"](x, r, p)
+        if self.tendon_rule == "resting_fascicle":
+            forces = forces + self._fascicle_force_correction(x, r, p)
+        self._forcing = ca.Function("quasi_static_forcing", [x, r, p], [forces])
+        compliant = [(index, name) for name, index in self._compliant()]
+        self._names = [name for _, name in compliant]
+        self._lengths = [index for index, _ in compliant]
+        if self.tendon_rule == "resting_fascicle":
+            self._steady = ca.Function("steady_state", [x, r, p], [self._whole_path_velocity(x, r, p, compliant)])
+        elif compliant:
+            self._balance = self._steady_motion_residual(compliant)
+            fascicles = ca.MX.sym("fascicles", 2 * len(compliant))
+            self._balance_jacobian = ca.Function("steady_motion_jacobian", [fascicles, x, r, p],
+                                                 [ca.jacobian(self._balance(fascicles, x, r, p), fascicles)]).expand()
+            self._solver = ca.rootfinder("steady_motion", "newton", self._balance,
+                                         {"abstol": 1e3 * STEADY_TOLERANCE, "max_iter": 20, "error_on_fail": False})
+        if self._lengths:
+            residual = model.functions["tendon_equilibrium"](x, r, p)
+            self._residual = ca.Function("residual", [x, r, p], [residual])
+
+    def _outputs(self, name: str, x: ca.MX, r: ca.MX, p: ca.MX) -> dict[str, ca.MX]:
+        values = self.model.functions[f"muscle_{name}"](x, r, p)
+        return dict(zip(self.model.muscles[name], values if isinstance(values, (list, tuple)) else [values]))
+
+    def _fascicle_force_correction(self, x: ca.MX, r: ca.MX, p: ca.MX) -> ca.MX:
+        """Generalized forces (N m) replacing each muscle's transmitted force by its fascicle force
+        (the ``"resting_fascicle"`` rule; zero for muscles without a compliant tendon)."""
+        model = self.model
+        n = model.n_coordinates
+        correction = ca.MX.zeros(n)
+        for name in model.muscles:
+            values = self._outputs(name, x, r, p)
             for j, joint in enumerate(model.coordinates):
                 if f"torque.{joint}" in values:
-                    correction = values[f"moment_arm.{joint}"] * values["contractile_force"] - values[f"torque.{joint}"]
-                    forces = forces + ca.vertcat(*[correction if k == j else 0 for k in range(n)])
-        self._forcing = ca.Function("quasi_static_forcing", [x, r, p], [forces])
-        # Steady motion: each compliant fascicle moves with its whole path.
-        compliant = [(index, name) for name, index in self._compliant()]
+                    torque = values[f"moment_arm.{joint}"] * values["contractile_force"] - values[f"torque.{joint}"]
+                    correction = correction + ca.vertcat(*[torque if k == j else 0 for k in range(n)])
+        return correction
+
+    def _whole_path_velocity(self, x: ca.MX, r: ca.MX, p: ca.MX, compliant: list[tuple[int, str]]) -> ca.MX:
+        """``"resting_fascicle"``: each compliant fascicle keeps its length and moves with its path."""
         moving = x
         for index, name in compliant:
-            moving = ca.vertcat(moving[:index + 1], path_velocity[name], moving[index + 2:])
-        self._steady = ca.Function("steady_state", [x, r, p], [moving])
-        self._lengths = [index for index, _ in compliant]
-        if self._lengths:
-            residual = model.functions["tendon_equilibrium"](x, r, *extra)
-            self._residual = ca.Function("residual", [x, r, p], [residual])
+            moving = ca.vertcat(moving[:index + 1], self._outputs(name, x, r, p)["path_velocity"], moving[index + 2:])
+        return moving
+
+    def _with_fascicles(self, x: ca.MX, fascicles: ca.MX) -> ca.MX:
+        """``x`` with the compliant fascicles' (length, velocity) pairs taken from ``fascicles``."""
+        slots = {}
+        for k, index in enumerate(self._lengths):
+            slots[index], slots[index + 1] = 2 * k, 2 * k + 1
+        return ca.vertcat(*[fascicles[slots[i]] if i in slots else x[i] for i in range(self.model.n_states)])
+
+    def _steady_motion_residual(self, compliant: list[tuple[int, str]]) -> ca.Function:
+        """Per compliant muscle, scaled: (F_SE − F_CE)/F0 and (v − V k_SE/(k_SE + ∂F_CE/∂ℓ))/L0,
+        as a function of the fascicles' (length, velocity) pairs and the state, inputs, parameters."""
+        model = self.model
+        fascicles = ca.MX.sym("fascicles", 2 * len(compliant))
+        x = ca.MX.sym("x", model.n_states)
+        r = ca.MX.sym("r", len(model.inputs))
+        p = ca.MX.sym("p", len(model.parameters))
+        state = self._with_fascicles(x, fascicles)
+        values = dict(zip(model.parameters, self.parameters))
+        self._scales = {name: (values[f"{name}.max_isometric_force"], values[f"{name}.optimal_fascicle_length"])
+                        for _, name in compliant}
+        residuals = []
+        for k, (_, name) in enumerate(compliant):
+            out = self._outputs(name, state, r, p)
+            tendon, fascicle = out["tendon_force"], out["contractile_force"]
+            tendon_stiffness = -ca.jacobian(tendon, fascicles)[2 * k]       # dF_SE/d(L − ℓ), N/m
+            fascicle_stiffness = ca.jacobian(fascicle, fascicles)[2 * k]    # ∂F_CE/∂ℓ, N/m
+            share = tendon_stiffness / (tendon_stiffness + fascicle_stiffness)
+            force_scale, length_scale = self._scales[name]
+            residuals += [(tendon - fascicle) / force_scale,
+                          (fascicles[2 * k + 1] - share * out["path_velocity"]) / length_scale]
+        return ca.Function("steady_motion", [fascicles, x, r, p], [ca.vertcat(*residuals)]).expand()
+
+    def _steady_expression(self, x: ca.MX, solved: np.ndarray) -> ca.MX:
+        """State expression ``x`` (speeds may be symbolic) in steady motion, differentiable in x;
+        ``solved`` is the numeric steady state at the point of evaluation (:meth:`_steady_state`)."""
+        if self.tendon_rule == "resting_fascicle" or not self._lengths:
+            return self._steady(x, self.inputs, self.parameters) if self.tendon_rule == "resting_fascicle" else x
+        # Newton from the solution: no iteration at the point itself, implicit-function derivatives.
+        return self._with_fascicles(x, self._solver(self._pairs(solved), x, self.inputs, self.parameters))
+
+    def _pairs(self, state: np.ndarray) -> np.ndarray:
+        return np.asarray(state, float)[np.ravel([[i, i + 1] for i in self._lengths])]
+
+    def _solve_steady_motion(self, state: np.ndarray) -> np.ndarray | None:
+        """The fascicles' (length, velocity) pairs in steady motion at ``state`` (speeds set, the
+        fascicles at rest in it): damped Newton from the resting lengths; a muscle it leaves
+        unconverged (a nearly slack tendon, where the forces are exponentially small) by bisection
+        on its length. ``None`` if a muscle has no steady motion."""
+        guess = self._pairs(state)
+        guess[1::2] = self._share_at_rest(state)
+        pairs = self._newton(guess, state)
+        residual = np.array(self._balance(pairs, state, self.inputs, self.parameters)).ravel()
+        unsettled = np.hypot(residual[0::2], residual[1::2]) >= STEADY_TOLERANCE
+        if unsettled.any():
+            pairs = self._bisect(pairs, state, unsettled)
+        return pairs if pairs is not None else None
+
+    def _share_at_rest(self, state: np.ndarray) -> np.ndarray:
+        """Fascicle velocities k_SE/(k_SE + ∂F_CE/∂ℓ) · V at the resting fascicle lengths in ``state``."""
+        pairs = self._pairs(state)
+        pairs[1::2] = 0.0
+        residual = np.array(self._balance(pairs, state, self.inputs, self.parameters)).ravel()
+        return -residual[1::2] * np.array([self._scales[name][1] for name in self._names])  # the velocity residual at v = 0 is −share · V / L0
+
+    def _newton(self, pairs: np.ndarray, state: np.ndarray) -> np.ndarray:
+        """Damped Newton on the steady-motion residual, each muscle's step halved until its own
+        residual falls (their equations are independent); returns the last iterate."""
+        arguments = (state, self.inputs, self.parameters)
+        residual = np.array(self._balance(pairs, *arguments)).ravel()
+        stalled = np.zeros(len(self._lengths), bool)
+        for _ in range(40):
+            sizes = np.hypot(residual[0::2], residual[1::2])
+            active = (sizes >= STEADY_TOLERANCE) & ~stalled
+            if not active.any():
+                break
+            try:
+                step = -np.linalg.solve(np.array(self._balance_jacobian(pairs, *arguments)), residual)
+            except np.linalg.LinAlgError:
+                break
+            scale = np.where(active, 1.0, 0.0)
+            for _ in range(20):
+                trial = pairs + np.repeat(scale, 2) * step
+                value = np.array(self._balance(trial, *arguments)).ravel()
+                worse = ~(np.hypot(value[0::2], value[1::2]) < sizes) & (scale > 0)
+                if not worse.any():
+                    break
+                scale[worse] *= 0.5
+            scale[worse] = 0.0
+            stalled |= worse
+            pairs = pairs + np.repeat(scale, 2) * step
+            residual = np.array(self._balance(pairs, *arguments)).ravel()
+        return pairs
+
+    def _velocities(self, pairs: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """At the lengths in ``pairs``: the velocities v = V k_SE/(k_SE + ∂F_CE/∂ℓ) (fixed point from
+        the velocities in ``pairs``; ∂F_CE/∂ℓ depends on v only weakly) and the force residuals
+        (F_SE − F_CE)/F0 there."""
+        pairs = pairs.copy()
+        lengths = np.array([self._scales[name][1] for name in self._names])
+        for _ in range(20):
+            residual = np.array(self._balance(pairs, state, self.inputs, self.parameters)).ravel()
+            if np.all(np.abs(residual[1::2]) < 0.1 * STEADY_TOLERANCE):
+                break
+            pairs[1::2] -= residual[1::2] * lengths
+        return pairs, residual[0::2]
+
+    def _bisect(self, pairs: np.ndarray, state: np.ndarray, which: np.ndarray) -> np.ndarray | None:
+        """Bracketing (Illinois false position) on the lengths of the muscles in ``which``: the
+        force residual falls from positive (taut tendon, short fascicle) to negative (slack
+        tendon); the bracket is grown from the resting length outward."""
+        rest = self._pairs(state)[0::2]
+        paths = np.array([self.model.muscle(name, state, self.inputs, self.parameters)["path_length"]
+                          for name in self._names])
+
+        def force(lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            trial = pairs.copy()
+            trial[0::2] = np.where(which, lengths, pairs[0::2])
+            return self._velocities(trial, state)
+
+        width = 1e-3 * paths
+        low, high = rest - width, rest + width
+        for _ in range(60):  # grow the bracket until the residual changes sign in it
+            (_, at_low), (_, at_high) = force(low), force(high)
+            if ((at_low > 0) & (at_high < 0))[which].all():
+                break
+            width *= 2
+            low = np.where(at_low > 0, low, np.maximum(rest - width, 1e-9 * paths))
+            high = np.where(at_high < 0, high, np.minimum(rest + width, paths))
+        else:
+            return None
+        side = np.zeros(len(rest))
+        for _ in range(100):
+            gap = np.where(which, at_high - at_low, -1.0)
+            middle = np.where(which, np.clip(high - at_high * (high - low) / gap, low, high), pairs[0::2])
+            trial, at_middle = force(middle)
+            if np.all(np.abs(at_middle[which]) < STEADY_TOLERANCE):
+                break
+            positive = at_middle > 0
+            # Illinois: halve the retained end's value when the same end is kept twice.
+            at_high = np.where(positive & (side > 0), 0.5 * at_high, at_high)
+            at_low = np.where(~positive & (side < 0), 0.5 * at_low, at_low)
+            low, at_low = np.where(positive, middle, low), np.where(positive, at_middle, at_low)
+            high, at_high = np.where(positive, high, middle), np.where(positive, at_high, at_middle)
+            side = np.where(positive, 1.0, -1.0)
+        # No root (a slack muscle: the force residual jumps where the fascicle force reaches its clip
+        # at zero): the taut end of the bracket, where the tendon force is what remains.
+        unsettled = which & ~(np.abs(at_middle) < STEADY_TOLERANCE)
+        return force(np.where(unsettled, low, middle))[0] if unsettled.any() else trial
 
     def _compliant(self) -> list[tuple[str, int]]:
         model = self.model
@@ -199,25 +423,83 @@ class EndpointImpedance:
 
     # -- the chapter's measurements ---------------------------------------------------------------
 
-    def stiffness_by_displacement(self, x0: np.ndarray, displacement: float = 0.01, count: int = 24) -> Measurement:
-        probes = displacement * directions(count)
+    def imbalance(self, x0: np.ndarray) -> Imbalance:
+        """The static imbalance of posture x0 (see :class:`Imbalance`)."""
+        model = self.model
+        n = model.n_coordinates
         base = self.equilibrate(x0)
+        forces = self.forcing(base)
+        weightless = self.parameters.copy()
+        weightless[model.parameters.index("gravity")] = 0.0
+        acting = np.abs(forces - model.forcing(base, self.inputs, weightless))
+        for name in model.muscles:
+            out = model.muscle(name, base, self.inputs, self.parameters)
+            acting += np.abs([out.get(f"torque.{joint}", 0.0) for joint in model.coordinates])
+        largest = float(np.abs(forces).max())
+        relative = largest / float(acting.max()) if acting.max() > 0 else (math.inf if largest > 0 else 0.0)
+        accelerations = model.forward_dynamics(base, self.inputs, self.parameters)[n:2 * n]
+        return Imbalance(accelerations, self.restoring_force(base), relative)
+
+    def _probed(self, x0: np.ndarray, what: str) -> np.ndarray:
+        """The equilibrated posture x0; warns (ImpedanceWarning) if it is not a static equilibrium."""
+        imbalance = self.imbalance(x0)
+        if not imbalance.relative <= EQUILIBRIUM_TOLERANCE:
+            accelerations = ", ".join(f"{joint} {value:.4g}" for joint, value in
+                                      zip(self.model.coordinates, imbalance.accelerations))
+            force = ", ".join(f"{value:.4g}" for value in imbalance.holding_force)
+            warnings.warn(f"{what}: the probed state is not in static equilibrium: joint accelerations "
+                          f"{accelerations} rad/s², point '{self.point}' pushes with ({force}) N, the unbalanced "
+                          f"generalized force is {imbalance.relative:.3g} of the largest force acting "
+                          f"(tolerance {EQUILIBRIUM_TOLERANCE:g}); an impedance needs a posture the model holds "
+                          f"by itself", ImpedanceWarning, stacklevel=3)
+        return self.equilibrate(x0)
+
+    def stiffness_by_displacement(self, x0: np.ndarray, displacement: float = 0.01, count: int = 24) -> Measurement:
+        """K (N/m) fitted to the restoring forces of ``count`` displacements of ``displacement`` m."""
+        probes = displacement * directions(count)
+        base = self._probed(x0, "stiffness_by_displacement")
         forces = np.array([self.restoring_force(self.displaced(base, d)) for d in probes])
-        return _fit(probes, forces)
+        return _fit(probes, forces, "stiffness_by_displacement")
 
     def moving(self, x0: np.ndarray, velocity: np.ndarray) -> np.ndarray:
-        """State at posture x0 moving with point velocity ``velocity`` (m/s), in steady motion."""
+        """State at posture x0 moving with point velocity ``velocity`` (m/s), in steady motion
+        (compliant fascicles by ``tendon_rule``)."""
         state = self.equilibrate(x0)
         n = self.model.n_coordinates
         _, jacobian = self.kinematics(state)
         state[n:2 * n] = np.linalg.solve(jacobian, velocity)
-        return np.array(self._steady(state, self.inputs, self.parameters)).ravel()
+        return self._steady_state(state)
+
+    def _steady_state(self, state: np.ndarray) -> np.ndarray:
+        """``state`` (speeds set) in steady motion; raises ModelError if a fascicle has none."""
+        if self.tendon_rule == "resting_fascicle":
+            return np.array(self._steady(state, self.inputs, self.parameters)).ravel()
+        if not self._lengths:
+            return np.array(state, float)
+        pairs = self._solve_steady_motion(state)
+        check = np.array(self._balance(pairs, state, self.inputs, self.parameters)).ravel() if pairs is not None \
+            else np.full(2 * len(self._names), np.inf)
+        steady = np.array(state, float)
+        steady[np.ravel([[i, i + 1] for i in self._lengths])] = pairs if pairs is not None else np.nan
+        bad = [name for k, name in enumerate(self._names)
+               if not (np.hypot(*check[2 * k:2 * k + 2]) < 1e3 * STEADY_TOLERANCE or self._slack(name, steady, check[2 * k]))]
+        if bad:
+            raise ModelError(f"no steady motion (tendon force = fascicle force while the path moves) found for "
+                             f"{', '.join(bad)} at this state")
+        return steady
+
+    def _slack(self, name: str, state: np.ndarray, force_residual: float) -> bool:
+        """Whether muscle ``name`` is slack in ``state``: fascicle force clipped at zero, the tendon
+        force left below SLACK_FORCE F0 (then it transmits that, and no balance exists)."""
+        out = self.model.muscle(name, state, self.inputs, self.parameters)
+        return out["contractile_force"] == 0.0 and 0.0 <= force_residual < SLACK_FORCE
 
     def viscosity_by_velocity(self, x0: np.ndarray, speed: float = 0.1, count: int = 24) -> Measurement:
+        """B (N s/m) fitted to the restoring-force changes of ``count`` movements at ``speed`` m/s."""
         probes = speed * directions(count)
-        still = self.restoring_force(self.equilibrate(x0))
+        still = self.restoring_force(self._probed(x0, "viscosity_by_velocity"))
         forces = np.array([self.restoring_force(self.moving(x0, v)) - still for v in probes])
-        return _fit(probes, forces)
+        return _fit(probes, forces, "viscosity_by_velocity")
 
     # -- exact derivatives -------------------------------------------------------------------------
 
@@ -228,7 +510,7 @@ class EndpointImpedance:
         parameters = self.parameters.copy()
         if not gravity:
             parameters[model.parameters.index("gravity")] = 0.0
-        base = self.equilibrate(x0)
+        base = self._probed(x0, "stiffness_jacobian")
         x = ca.MX.sym("x", model.n_states)
         f = self._forcing(x, self.inputs, parameters)
         angles = list(range(n))
@@ -283,9 +565,10 @@ class EndpointImpedance:
             x = ca.vertcat(variable, ca.DM(base[n:]))
             point = base[:n]
         else:
-            x = self._steady(ca.vertcat(ca.DM(base[:n]), variable, ca.DM(base[2 * n:])), self.inputs, self.parameters)
             _, jacobian = self.kinematics(base)
             point = np.linalg.solve(jacobian, 1e-9 * np.asarray(direction, float) / np.linalg.norm(direction))
+            solved = self._steady_state(np.concatenate([base[:n], point, base[2 * n:]]))
+            x = self._steady_expression(ca.vertcat(ca.DM(base[:n]), variable, ca.DM(base[2 * n:])), solved)
         parts = self._parts(x)
         names = list(parts)
         values = ca.Function("parts", [variable], [parts[k] for k in names]).call([point])
@@ -328,13 +611,13 @@ class EndpointImpedance:
 
     def stiffness_attribution(self, x0: np.ndarray) -> dict[str, np.ndarray]:
         """The Jacobian stiffness (N/m) split by source; the parts sum to ``stiffness_jacobian``."""
-        base = self.equilibrate(x0)
+        base = self._probed(x0, "stiffness_attribution")
         return self._attribution(self._derivatives(base, "q"), base)
 
     def viscosity_attribution(self, x0: np.ndarray, direction: np.ndarray) -> dict[str, np.ndarray]:
         """The one-sided viscosity (N s/m) along ``direction`` split by source; the parts sum to
         ``viscosity_jacobian(x0, direction)``."""
-        base = self.equilibrate(x0)
+        base = self._probed(x0, "viscosity_attribution")
         return self._attribution(self._derivatives(base, "u", direction), base)
 
     def viscosity_jacobian(self, x0: np.ndarray, direction: np.ndarray, epsilon: float = 1e-9) -> np.ndarray:
@@ -342,12 +625,13 @@ class EndpointImpedance:
         motion along it (evaluated at an infinitesimal velocity ``epsilon`` m/s)."""
         model = self.model
         n = model.n_coordinates
-        base = self.equilibrate(x0)
+        base = self._probed(x0, "viscosity_jacobian")
         _, point_jacobian = self.kinematics(base)
         inverse = np.linalg.inv(point_jacobian)
+        along = inverse @ (epsilon * np.asarray(direction, float) / np.linalg.norm(direction))
+        solved = self._steady_state(np.concatenate([base[:n], along, base[2 * n:]]))
         speeds = ca.MX.sym("u", n)
         state = ca.vertcat(ca.DM(base[:n]), speeds, ca.DM(base[2 * n:]))
-        f = self._forcing(self._steady(state, self.inputs, self.parameters), self.inputs, self.parameters)
+        f = self._forcing(self._steady_expression(state, solved), self.inputs, self.parameters)
         dfdu = ca.Function("dfdu", [speeds], [ca.jacobian(f, speeds)])
-        along = inverse @ (epsilon * np.asarray(direction, float) / np.linalg.norm(direction))
         return -inverse.T @ np.array(dfdu(along)) @ inverse
