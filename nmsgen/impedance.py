@@ -73,6 +73,7 @@ TENDON_RULES = ("force_balance", "resting_fascicle")
 EQUILIBRIUM_TOLERANCE = 1e-3   # largest |generalized force| / largest force acting at a joint
 FIT_RESIDUAL_LIMIT = 0.5       # relative RMS residual above which a fitted matrix is flagged
 STEADY_TOLERANCE = 1e-12       # steady-motion residual: force in F0, fascicle velocity in L0/s
+ACCEPTED = 1e-9                # steady-motion residual accepted (same units)
 SLACK_FORCE = 1e-6             # F0: tendon force below which a muscle with no balance counts as slack
 
 
@@ -202,7 +203,7 @@ class EndpointImpedance:
             self._balance_jacobian = ca.Function("steady_motion_jacobian", [fascicles, x, r, p],
                                                  [ca.jacobian(self._balance(fascicles, x, r, p), fascicles)]).expand()
             self._solver = ca.rootfinder("steady_motion", "newton", self._balance,
-                                         {"abstol": 1e3 * STEADY_TOLERANCE, "max_iter": 20, "error_on_fail": False})
+                                         {"abstol": ACCEPTED, "max_iter": 20, "error_on_fail": False})
         if self._lengths:
             residual = model.functions["tendon_equilibrium"](x, r, p)
             self._residual = ca.Function("residual", [x, r, p], [residual])
@@ -285,7 +286,7 @@ class EndpointImpedance:
         residual = np.array(self._balance(pairs, state, self.inputs, self.parameters)).ravel()
         unsettled = np.hypot(residual[0::2], residual[1::2]) >= STEADY_TOLERANCE
         if unsettled.any():
-            pairs = self._bisect(pairs, state, unsettled)
+            pairs = self._bracket(pairs, state, unsettled)
         return pairs if pairs is not None else None
 
     def _share_at_rest(self, state: np.ndarray) -> np.ndarray:
@@ -297,11 +298,12 @@ class EndpointImpedance:
 
     def _newton(self, pairs: np.ndarray, state: np.ndarray) -> np.ndarray:
         """Damped Newton on the steady-motion residual, each muscle's step halved until its own
-        residual falls (their equations are independent); returns the last iterate."""
+        residual falls (their equations are independent); a muscle whose step needs more than four
+        halvings is left where it is (for :meth:`_bracket`). Returns the last iterate."""
         arguments = (state, self.inputs, self.parameters)
         residual = np.array(self._balance(pairs, *arguments)).ravel()
         stalled = np.zeros(len(self._lengths), bool)
-        for _ in range(40):
+        for _ in range(20):
             sizes = np.hypot(residual[0::2], residual[1::2])
             active = (sizes >= STEADY_TOLERANCE) & ~stalled
             if not active.any():
@@ -311,7 +313,7 @@ class EndpointImpedance:
             except np.linalg.LinAlgError:
                 break
             scale = np.where(active, 1.0, 0.0)
-            for _ in range(20):
+            for _ in range(5):
                 trial = pairs + np.repeat(scale, 2) * step
                 value = np.array(self._balance(trial, *arguments)).ravel()
                 worse = ~(np.hypot(value[0::2], value[1::2]) < sizes) & (scale > 0)
@@ -330,15 +332,15 @@ class EndpointImpedance:
         (F_SE − F_CE)/F0 there."""
         pairs = pairs.copy()
         lengths = np.array([self._scales[name][1] for name in self._names])
-        for _ in range(20):
+        for _ in range(8):  # contracts fast; where it does not (at a slack fascicle's clip), no root is near
             residual = np.array(self._balance(pairs, state, self.inputs, self.parameters)).ravel()
             if np.all(np.abs(residual[1::2]) < 0.1 * STEADY_TOLERANCE):
                 break
             pairs[1::2] -= residual[1::2] * lengths
         return pairs, residual[0::2]
 
-    def _bisect(self, pairs: np.ndarray, state: np.ndarray, which: np.ndarray) -> np.ndarray | None:
-        """Bracketing (Illinois false position) on the lengths of the muscles in ``which``: the
+    def _bracket(self, pairs: np.ndarray, state: np.ndarray, which: np.ndarray) -> np.ndarray | None:
+        """Bracketing (Illinois false position, every third step a bisection) on the lengths of the muscles in ``which``: the
         force residual falls from positive (taut tendon, short fascicle) to negative (slack
         tendon); the bracket is grown from the resting length outward."""
         rest = self._pairs(state)[0::2]
@@ -362,11 +364,12 @@ class EndpointImpedance:
         else:
             return None
         side = np.zeros(len(rest))
-        for _ in range(100):
+        for iteration in range(150):
             gap = np.where(which, at_high - at_low, -1.0)
-            middle = np.where(which, np.clip(high - at_high * (high - low) / gap, low, high), pairs[0::2])
+            secant = high - at_high * (high - low) / gap if iteration % 3 != 2 else 0.5 * (low + high)  # bisect every third step
+            middle = np.where(which, np.clip(secant, low, high), pairs[0::2])
             trial, at_middle = force(middle)
-            if np.all(np.abs(at_middle[which]) < STEADY_TOLERANCE):
+            if np.all(((np.abs(at_middle) < ACCEPTED) | (high - low < 1e-12 * paths))[which]):
                 break
             positive = at_middle > 0
             # Illinois: halve the retained end's value when the same end is kept twice.
@@ -377,7 +380,7 @@ class EndpointImpedance:
             side = np.where(positive, 1.0, -1.0)
         # No root (a slack muscle: the force residual jumps where the fascicle force reaches its clip
         # at zero): the taut end of the bracket, where the tendon force is what remains.
-        unsettled = which & ~(np.abs(at_middle) < STEADY_TOLERANCE)
+        unsettled = which & ~(np.abs(at_middle) < ACCEPTED)
         return force(np.where(unsettled, low, middle))[0] if unsettled.any() else trial
 
     def _compliant(self) -> list[tuple[str, int]]:
@@ -482,7 +485,7 @@ class EndpointImpedance:
         steady = np.array(state, float)
         steady[np.ravel([[i, i + 1] for i in self._lengths])] = pairs if pairs is not None else np.nan
         bad = [name for k, name in enumerate(self._names)
-               if not (np.hypot(*check[2 * k:2 * k + 2]) < 1e3 * STEADY_TOLERANCE or self._slack(name, steady, check[2 * k]))]
+               if not (np.hypot(*check[2 * k:2 * k + 2]) < ACCEPTED or self._slack(name, steady, check[2 * k]))]
         if bad:
             raise ModelError(f"no steady motion (tendon force = fascicle force while the path moves) found for "
                              f"{', '.join(bad)} at this state")
