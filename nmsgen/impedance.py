@@ -29,7 +29,10 @@ stay constant (reflex-free).
     (= the fascicle's). This is the state a constant-velocity ramp of the path settles into once
     the junction mass's transient has decayed (to first order: the slow change of v along the
     ramp is neglected); on the preflex arm it matches a direct simulation of the muscle to 0.05 %
-    (``tests/test_impedance_tendon.py``).
+    (``tests/test_impedance_tendon.py``). The exact viscosity differentiates through this state
+    (implicit-function derivatives). A slack muscle (an inactive fascicle shortening faster than
+    its passive force allows: its force clipped at zero) has no balance; it transmits what is
+    left in its tendon (< ``SLACK_FORCE`` F0).
   - ``"resting_fascicle"`` (the earlier rule): each fascicle keeps its resting length and takes
     the whole path velocity, and its fascicle force is taken as the force transmitted. Fascicle
     and tendon forces then differ by the whole viscous force; it overstates the force change of
@@ -40,7 +43,8 @@ stay constant (reflex-free).
   measurement warns (:class:`ImpedanceWarning`, naming the joint accelerations and the holding
   force) when the generalized forces at the probed posture do not balance to
   ``EQUILIBRIUM_TOLERANCE`` of the largest force acting, and when a fit's residual exceeds
-  ``FIT_RESIDUAL_LIMIT`` (the matrix explains little of the measured forces).
+  ``FIT_RESIDUAL_LIMIT`` (the matrix explains little of the measured forces; a matrix that is
+  zero, forces even in the probe, is the reading "no impedance" and does not warn).
 
 Attribution (``stiffness_attribution``, ``viscosity_attribution``): the exact matrices split into
 the contribution of gravity, of each muscle's changing moment arms ("geometry", dr/dq · F) and
@@ -150,7 +154,9 @@ def _fit(probes: np.ndarray, forces: np.ndarray, what: str) -> Measurement:
     matrix = solution.T
     size = np.linalg.norm(forces)
     residual = float(np.linalg.norm(forces + probes @ matrix.T) / size) if size > 0 else float("nan")
-    if residual > FIT_RESIDUAL_LIMIT:
+    # A zero matrix (forces even in the probe, e.g. only velocity products without force–velocity)
+    # is a reading, "no impedance", not a failed fit.
+    if residual > FIT_RESIDUAL_LIMIT and np.linalg.norm(probes @ matrix.T) > 1e-6 * size:
         warnings.warn(f"{what}: the fitted matrix leaves a relative residual of {residual:.4f} "
                       f"(> {FIT_RESIDUAL_LIMIT}): the restoring forces are not a linear impedance of the "
                       f"probe; the matrix is not a stiffness or viscosity of this state", ImpedanceWarning,

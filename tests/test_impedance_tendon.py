@@ -274,3 +274,15 @@ def test_impedance_at_an_equilibrium_state_is_silent(set_iii, arm):
             probe.viscosity_by_velocity(x0, count=8)
             probe.stiffness_jacobian(x0)
             probe.viscosity_jacobian(x0, np.array([0.0, 1.0]))
+
+
+def test_no_viscosity_is_a_zero_reading_not_a_failed_fit():
+    # Set I (constant force): moving forces are only the velocity products, even in the velocity;
+    # the fit is zero with residual 1, reported as zero without a warning.
+    variant = preflex.Variant("I", derive(with_muscle_properties(load_spec(bundled_spec("preflex_arm")), "I")).compile())
+    preflex.solve_patterns(variant)
+    probe = EndpointImpedance(variant.model, "hand", variant.parameters["A"])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        measured = probe.viscosity_by_velocity(np.array(variant.model.initial_state))
+    assert measured.residual > 0.99 and np.abs(measured.matrix).max() < 1e-9

@@ -53,6 +53,8 @@ EXTENSORS = ("shoulder_extensor", "elbow_extensor", "biarticular_extensor")
 MONO = ("shoulder_flexor", "shoulder_extensor", "elbow_flexor", "elbow_extensor")
 BI = ("biarticular_flexor", "biarticular_extensor")
 COACTIVATION = 0.70
+# Set IV's quasi-static impedance: fascicles in steady motion balance their tendons (nmsgen.impedance).
+TENDON_RULE = "force_balance"
 
 CLAIMS = {
     "rows_I_II": ("Rows I and II are nearly identical and insensitive to activation",
@@ -216,7 +218,7 @@ def impedance_variant(variant: Variant) -> None:
     model = variant.model
     x0 = np.array(model.initial_state)
     for pattern in PATTERNS:
-        probe = EndpointImpedance(model, "hand", variant.parameters[pattern])
+        probe = EndpointImpedance(model, "hand", variant.parameters[pattern], tendon_rule=TENDON_RULE)
         stiffness = probe.stiffness_by_displacement(x0, 0.01)
         viscosity = probe.viscosity_by_velocity(x0, 0.10)
         exact_k = probe.stiffness_jacobian(x0)
