@@ -15,6 +15,7 @@ ten times that, and a sixteenth of the earlier rule's 8–11 % error.
 """
 from __future__ import annotations
 
+import functools
 import warnings
 
 import numpy as np
@@ -33,15 +34,24 @@ SPEED = 0.10     # m/s, the chapter's movement
 TOLERANCE = 0.005
 
 
-@pytest.fixture(scope="module")
-def arm():
+@functools.lru_cache(maxsize=None)
+def set_iv():
     variant = preflex.Variant("IV", derive(load_spec(bundled_spec("preflex_arm_tendons"))).compile())
     preflex.solve_patterns(variant)
-    return variant.model, variant.parameters["C"]
+    return variant
+
+
+@pytest.fixture(scope="module")
+def arm():
+    return set_iv().model, set_iv().parameters["C"]
 
 
 @pytest.fixture(scope="module")
 def bench(arm):
+    return make_bench(arm)
+
+
+def make_bench(arm):
     """The arm's six muscles, each on its own prescribed path, same parameters (gravity-free)."""
     model, parameters = arm
     values = {k: float(v) for k, v in zip(model.parameters, parameters)}
@@ -84,10 +94,11 @@ def path_velocities(arm, hand_velocity) -> dict[str, float]:
 
 
 def ramp(arm, m: str) -> float:
-    """Ramp duration (s) that lets muscle m settle: its transient decays with a time constant of
-    ~0.08 s when active (1 s: e^-12), ~1 s when inactive (soft tendon near slack; 8 s)."""
+    """Ramp duration (s) that lets muscle m settle at 10 cm/s: the transient decays with a time
+    constant of ~0.08 s at pattern C's activations (0.7), more slowly at 5 % (pattern A: a softer
+    tendon at the lower force), ~1 s when inactive (tendon near slack)."""
     model, parameters = arm
-    return 1.0 if dict(zip(model.parameters, parameters))[f"{m}.activation"] > 0 else 8.0
+    return 4.0 if dict(zip(model.parameters, parameters))[f"{m}.activation"] > 0 else 8.0
 
 
 def direct(arm, bench, velocities: dict[str, float], scale: float = 1.0) -> dict[str, float]:
@@ -196,15 +207,19 @@ def test_measured_viscous_force_matches_the_direct_simulation(arm, bench, hand):
     assert np.linalg.norm(forces["resting_fascicle"] - reference) > 0.05 * np.linalg.norm(reference)
 
 
-def test_exact_viscosity_matches_the_direct_simulation_at_small_speeds(arm, bench):
-    """The one-sided Jacobian is the limit of (force change)/(speed): from direct simulations at 1
-    and 2 mm/s, extrapolated linearly to zero speed (Richardson), along the hand's +y and −y."""
+@pytest.mark.parametrize("pattern", ["A", "C"])
+def test_exact_viscosity_matches_the_direct_simulation_at_small_speeds(pattern):
+    """The one-sided Jacobian is the limit of (force change)/(speed): from direct simulations at
+    0.25 and 0.5 mm/s, extrapolated linearly to zero speed (Richardson), in four directions.
+    Pattern A (5 % activation, soft tendon) is where the two rules differ most (9–26 %)."""
+    arm = set_iv().model, set_iv().parameters[pattern]
+    bench = make_bench(arm)
     model, parameters = arm
     x0 = np.array(model.initial_state)
-    for sign in (1.0, -1.0):
-        direction = np.array([0.0, sign])
-        slopes = [hand_force(arm, direct(arm, bench, path_velocities(arm, s * direction))) / s
-                  for s in (1e-3, 2e-3)]
+    for direction in (np.array([0.0, 1.0]), np.array([0.0, -1.0]), np.array([-0.8, 0.6]), np.array([0.6, 0.8])):
+        # Slow movements load the tendons less, so they settle more slowly: ramps four times longer.
+        slopes = [hand_force(arm, direct(arm, bench, path_velocities(arm, s * direction), scale=4.0)) / s
+                  for s in (2.5e-4, 5e-4)]
         reference = 2 * slopes[0] - slopes[1]
         default = -EndpointImpedance(model, "hand", parameters).viscosity_jacobian(x0, direction) @ direction
         earlier = -EndpointImpedance(model, "hand", parameters, tendon_rule="resting_fascicle") \
