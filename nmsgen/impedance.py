@@ -273,8 +273,10 @@ class EndpointImpedance:
     def _steady_expression(self, x: ca.MX, solved: np.ndarray) -> ca.MX:
         """State expression ``x`` (speeds may be symbolic) in steady motion, differentiable in x;
         ``solved`` is the numeric steady state at the point of evaluation (:meth:`_steady_state`)."""
-        if self.tendon_rule == "resting_fascicle" or not self._lengths:
-            return self._steady(x, self.inputs, self.parameters) if self.tendon_rule == "resting_fascicle" else x
+        if self.tendon_rule == "resting_fascicle":
+            return self._steady(x, self.inputs, self.parameters)
+        if not self._lengths:
+            return x
         # Newton from the solution: no iteration at the point itself, implicit-function derivatives.
         return self._with_fascicles(x, self._solver(self._pairs(solved), x, self.inputs, self.parameters))
 
@@ -284,8 +286,8 @@ class EndpointImpedance:
     def _solve_steady_motion(self, state: np.ndarray) -> np.ndarray | None:
         """The fascicles' (length, velocity) pairs in steady motion at ``state`` (speeds set, the
         fascicles at rest in it): damped Newton from the resting lengths; a muscle it leaves
-        unconverged (a nearly slack tendon, where the forces are exponentially small) by bisection
-        on its length. ``None`` if a muscle has no steady motion."""
+        unconverged (a nearly slack tendon, where the forces are exponentially small) by
+        bracketing its length. ``None`` if a muscle's bracket cannot be found."""
         guess = self._pairs(state)
         guess[1::2] = self._share_at_rest(state)
         pairs = self._newton(guess, state)
@@ -293,14 +295,15 @@ class EndpointImpedance:
         unsettled = np.hypot(residual[0::2], residual[1::2]) >= STEADY_TOLERANCE
         if unsettled.any():
             pairs = self._bracket(pairs, state, unsettled)
-        return pairs if pairs is not None else None
+        return pairs
 
     def _share_at_rest(self, state: np.ndarray) -> np.ndarray:
         """Fascicle velocities k_SE/(k_SE + ∂F_CE/∂ℓ) · V at the resting fascicle lengths in ``state``."""
         pairs = self._pairs(state)
         pairs[1::2] = 0.0
         residual = np.array(self._balance(pairs, state, self.inputs, self.parameters)).ravel()
-        return -residual[1::2] * np.array([self._scales[name][1] for name in self._names])  # the velocity residual at v = 0 is −share · V / L0
+        # The velocity residual at v = 0 is −share · V / L0.
+        return -residual[1::2] * np.array([self._scales[name][1] for name in self._names])
 
     def _newton(self, pairs: np.ndarray, state: np.ndarray) -> np.ndarray:
         """Damped Newton on the steady-motion residual, each muscle's step halved until its own
@@ -341,14 +344,14 @@ class EndpointImpedance:
         for _ in range(8):  # contracts fast; where it does not (at a slack fascicle's clip), no root is near
             residual = np.array(self._balance(pairs, state, self.inputs, self.parameters)).ravel()
             if np.all(np.abs(residual[1::2]) < 0.1 * STEADY_TOLERANCE):
-                break
+                return pairs, residual[0::2]
             pairs[1::2] -= residual[1::2] * lengths
-        return pairs, residual[0::2]
+        return pairs, np.array(self._balance(pairs, state, self.inputs, self.parameters)).ravel()[0::2]
 
     def _bracket(self, pairs: np.ndarray, state: np.ndarray, which: np.ndarray) -> np.ndarray | None:
-        """Bracketing (Illinois false position, every third step a bisection) on the lengths of the muscles in ``which``: the
-        force residual falls from positive (taut tendon, short fascicle) to negative (slack
-        tendon); the bracket is grown from the resting length outward."""
+        """Bracketing (Illinois false position, every third step a bisection) on the lengths of the
+        muscles in ``which``: the force residual falls from positive (taut tendon, short fascicle)
+        to negative (slack tendon); the bracket is grown from the resting length outward."""
         rest = self._pairs(state)[0::2]
         paths = np.array([self.model.muscle(name, state, self.inputs, self.parameters)["path_length"]
                           for name in self._names])
@@ -372,7 +375,8 @@ class EndpointImpedance:
         side = np.zeros(len(rest))
         for iteration in range(150):
             gap = np.where(which, at_high - at_low, -1.0)
-            secant = high - at_high * (high - low) / gap if iteration % 3 != 2 else 0.5 * (low + high)  # bisect every third step
+            bisect = iteration % 3 == 2
+            secant = 0.5 * (low + high) if bisect else high - at_high * (high - low) / gap
             middle = np.where(which, np.clip(secant, low, high), pairs[0::2])
             trial, at_middle = force(middle)
             if np.all(((np.abs(at_middle) < ACCEPTED) | (high - low < 1e-12 * paths))[which]):
@@ -434,9 +438,11 @@ class EndpointImpedance:
 
     def imbalance(self, x0: np.ndarray) -> Imbalance:
         """The static imbalance of posture x0 (see :class:`Imbalance`)."""
+        return self._imbalance_at(self.equilibrate(x0))
+
+    def _imbalance_at(self, base: np.ndarray) -> Imbalance:
         model = self.model
         n = model.n_coordinates
-        base = self.equilibrate(x0)
         forces = self.forcing(base)
         weightless = self.parameters.copy()
         weightless[model.parameters.index("gravity")] = 0.0
@@ -451,7 +457,8 @@ class EndpointImpedance:
 
     def _probed(self, x0: np.ndarray, what: str) -> np.ndarray:
         """The equilibrated posture x0; warns (ImpedanceWarning) if it is not a static equilibrium."""
-        imbalance = self.imbalance(x0)
+        base = self.equilibrate(x0)
+        imbalance = self._imbalance_at(base)
         if not imbalance.relative <= EQUILIBRIUM_TOLERANCE:
             accelerations = ", ".join(f"{joint} {value:.4g}" for joint, value in
                                       zip(self.model.coordinates, imbalance.accelerations))
@@ -461,7 +468,7 @@ class EndpointImpedance:
                           f"generalized force is {imbalance.relative:.3g} of the largest force acting "
                           f"(tolerance {EQUILIBRIUM_TOLERANCE:g}); an impedance needs a posture the model holds "
                           f"by itself", ImpedanceWarning, stacklevel=3)
-        return self.equilibrate(x0)
+        return base
 
     def stiffness_by_displacement(self, x0: np.ndarray, displacement: float = 0.01, count: int = 24) -> Measurement:
         """K (N/m) fitted to the restoring forces of ``count`` displacements of ``displacement`` m."""

@@ -294,7 +294,8 @@ def test_impedance_at_an_equilibrium_state_is_silent(set_iii, arm):
 def test_no_viscosity_is_a_zero_reading_not_a_failed_fit():
     # Set I (constant force): moving forces are only the velocity products, even in the velocity;
     # the fit is zero with residual 1, reported as zero without a warning.
-    variant = preflex.Variant("I", derive(with_muscle_properties(load_spec(bundled_spec("preflex_arm")), "I")).compile())
+    spec = with_muscle_properties(load_spec(bundled_spec("preflex_arm")), "I")
+    variant = preflex.Variant("I", derive(spec).compile())
     preflex.solve_patterns(variant)
     probe = EndpointImpedance(variant.model, "hand", variant.parameters["A"])
     with warnings.catch_warnings():
