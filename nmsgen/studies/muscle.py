@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -30,7 +31,10 @@ from ..compiled import CompiledModel
 from ..models import bundled_spec
 from ..simulate import simulate
 from ..symbolic_model import load
-from .figures import pyplot, save
+from .figures import new_figure, save
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 LENGTHS = (0.67, 0.75, 0.85, 1.0)          # L0, the chapter's range for Figs. 10.9 and 10.11
 CONGRUENT, INCONGRUENT = 0.02, 0.05       # spread thresholds (fraction of isometric force)
@@ -167,14 +171,20 @@ def force_velocity_curves(ergometer: Ergometer) -> ForceVelocity:
                          _spread(accounted[:, ~shortening]))
 
 
-def _figures(c: Curves, b1: StretchResult, fv: ForceVelocity, directory: Path) -> dict[str, Path]:
-    plt = pyplot()
-    figures = {}
-    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
+#: One style per length of Figs. 10.9/10.11, wide and solid under narrow and dashed, so curves
+#: that coincide (the point of those figures) all stay visible.
+LENGTH_STYLES = ({"lw": 4.5, "ls": "-", "alpha": 0.45}, {"lw": 3.0, "ls": "-", "alpha": 0.7},
+                 {"lw": 1.8, "ls": "--"}, {"lw": 1.0, "ls": ":", "color": "k"})
+
+
+def curves_figure(c: Curves) -> Figure:
+    """Fig. 10.8: fascicle components against length, and the series-elastic curve."""
+    fig = new_figure(figsize=(10, 4.2))
+    left, right = fig.subplots(1, 2)
     left.plot(c.lengths, c.active, label="active FL")
-    left.plot(c.lengths, c.active_with_compression, label="active FL + thick-filament compression")
+    left.plot(c.lengths, c.active_with_compression, "--", label="active FL + thick-filament compression")
     left.plot(c.lengths, c.passive_stretch, label="passive stretch (viscosity off)")
-    left.plot(c.lengths, c.total, "k", lw=2, label="total, maximal activation")
+    left.plot(c.lengths, c.total, "k", lw=2, alpha=0.6, label="total, maximal activation (≥ 0)")
     left.set_xlabel("fascicle length (L0)")
     left.set_ylabel("force (F0)")
     left.set_ylim(-0.2, 1.6)
@@ -185,15 +195,19 @@ def _figures(c: Curves, b1: StretchResult, fv: ForceVelocity, directory: Path) -
     right.set_ylabel("force (F0)")
     right.set_title("Series elasticity")
     fig.tight_layout()
-    figures["curves"] = save(fig, directory, "muscle_curves")
+    return fig
 
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+
+def b1_figure(b1: StretchResult) -> Figure:
+    """Fig. 10.6: path and fascicle length changes and the force, compliant vs rigid tendon."""
+    fig = new_figure(figsize=(7, 6))
+    top, bottom = fig.subplots(2, 1, sharex=True)
     top.plot(b1.time, (b1.path_length - b1.path_length[0]) * 1e3, label="whole musculotendon path")
     top.plot(b1.time, (b1.fascicle_length - b1.fascicle_length[0]) * 1e3, label="fascicle")
     top.axvline(ACTIVATION_ON, color="grey", ls=":")
     top.set_ylabel("length change (mm)")
     top.legend(fontsize=8)
-    top.set_title("B1: stretch at 1 L0/s, maximal activation from 0.1 s (Fig. 10.6)")
+    top.set_title("B1: stretch at 1 L0/s, maximal activation from 0.1 s (dotted) (Fig. 10.6)")
     bottom.plot(b1.time, b1.compliant_force, label="compliant tendon (series elasticity)")
     bottom.plot(b1.time, b1.rigid_force, "--", label="series elasticity lumped (rigid tendon)")
     bottom.axvline(ACTIVATION_ON, color="grey", ls=":")
@@ -201,33 +215,47 @@ def _figures(c: Curves, b1: StretchResult, fv: ForceVelocity, directory: Path) -
     bottom.set_ylabel("force (N)")
     bottom.legend(fontsize=8)
     fig.tight_layout()
-    figures["b1"] = save(fig, directory, "muscle_b1_stretch")
+    return fig
 
+
+def b2_figure(fv: ForceVelocity) -> Figure:
+    """Fig. 10.9: shortening FV curves at each length, compression element kept / subtracted."""
     shortening = fv.velocities <= 0
-    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    fig = new_figure(figsize=(10, 4.2))
+    left, right = fig.subplots(1, 2, sharey=True)
     for k, L in enumerate(fv.lengths):
-        left.plot(fv.velocities[shortening], fv.naive[k, shortening], label=f"{L:g} L0")
-        right.plot(fv.velocities[shortening], fv.accounted[k, shortening], label=f"{L:g} L0")
-    left.set_title(f"B2: compression not subtracted (spread {fv.naive_spread:.3f})")
-    right.set_title(f"compression subtracted (spread {fv.accounted_spread:.3f})")
+        left.plot(fv.velocities[shortening], fv.naive[k, shortening], label=f"{L:g} L0", **LENGTH_STYLES[k])
+        right.plot(fv.velocities[shortening], fv.accounted[k, shortening], label=f"{L:g} L0", **LENGTH_STYLES[k])
+    left.set_title(f"B2: compression not subtracted (spread {fv.naive_spread:.3f})", fontsize=10)
+    right.set_title(f"compression subtracted (spread {fv.accounted_spread:.3f})", fontsize=10)
     for axis in (left, right):
         axis.set_xlabel("fascicle velocity (L0/s)")
-        axis.legend(fontsize=8)
+        axis.legend(fontsize=8, title="fascicle length")
     left.set_ylabel("force / isometric force at that length")
     fig.tight_layout()
-    figures["b2"] = save(fig, directory, "muscle_b2_force_velocity")
+    return fig
 
-    fig, axis = plt.subplots(figsize=(6, 4))
+
+def b3_figure(fv: ForceVelocity) -> Figure:
+    """Fig. 10.11: full FV curves at each length, both passive elements subtracted."""
+    fig = new_figure(figsize=(6.5, 4.5))
+    axis = fig.subplots()
     for k, L in enumerate(fv.lengths):
-        axis.plot(fv.velocities, fv.accounted[k], label=f"{L:g} L0")
+        axis.plot(fv.velocities, fv.accounted[k], label=f"{L:g} L0", **LENGTH_STYLES[k])
     axis.axvline(0, color="grey", lw=0.8)
     axis.set_xlabel("fascicle velocity (L0/s)")
-    axis.set_ylabel("force / isometric force (passive elements subtracted)")
-    axis.set_title("B3: full force-velocity curves (Fig. 10.11)")
-    axis.legend(fontsize=8)
+    axis.set_ylabel("force / isometric force")
+    axis.set_title("B3: full force-velocity curves, passive elements subtracted (Fig. 10.11)", fontsize=10)
+    axis.legend(fontsize=8, title="fascicle length")
     fig.tight_layout()
-    figures["b3"] = save(fig, directory, "muscle_b3_force_velocity")
-    return figures
+    return fig
+
+
+def _figures(c: Curves, b1: StretchResult, fv: ForceVelocity, directory: Path) -> dict[str, Path]:
+    return {"curves": save(curves_figure(c), directory, "muscle_curves"),
+            "b1": save(b1_figure(b1), directory, "muscle_b1_stretch"),
+            "b2": save(b2_figure(fv), directory, "muscle_b2_force_velocity"),
+            "b3": save(b3_figure(fv), directory, "muscle_b3_force_velocity")}
 
 
 def _verdict(holds: bool) -> str:

@@ -5,22 +5,28 @@ import csv
 import json
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..impedance import Ellipse
 from . import preflex
-from .figures import pyplot, save
+from .figures import new_figure, save
 from .preflex import CLAIMS, DIRECTIONS, EXTRA_SETS, PATTERNS, SETS, Variant
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
 COLOURS = {"horizontal": "tab:blue", "45 deg up": "tab:green", "45 deg down": "tab:red"}
+STIFFNESS_DISPLACEMENT = 0.01  # m: a stiffness ellipse is the restoring force of a 1 cm displacement
+VISCOSITY_SPEED = 0.10         # m/s: a viscosity ellipse is the force of a 10 cm/s movement
 
 
-def figure_hand_paths(variants: dict[str, Variant], directory: Path) -> Path:
+def hand_paths_figure(variants: dict[str, Variant]) -> Figure:
     """Fig. 10.13A: hand every 10 ms, rows = property sets, columns = patterns."""
-    plt = pyplot()
     rows = SETS + EXTRA_SETS
-    fig, axes = plt.subplots(len(rows), len(PATTERNS), figsize=(13, 2.6 * len(rows)), sharex=True, sharey=True)
+    fig = new_figure(figsize=(13, 2.6 * len(rows)))
+    axes = fig.subplots(len(rows), len(PATTERNS), sharex=True, sharey=True)
     for i, s in enumerate(rows):
         for j, p in enumerate(PATTERNS):
             axis = axes[i, j]
@@ -39,7 +45,11 @@ def figure_hand_paths(variants: dict[str, Variant], directory: Path) -> Path:
     fig.legend(loc="upper right", fontsize=8, title="gun pointing")
     fig.suptitle("Hand every 10 ms for 100 ms after the recoil (Fig. 10.13A); black dot: start")
     fig.tight_layout(rect=(0, 0, 0.93, 0.97))
-    return save(fig, directory, "preflex_fig_10_13A_hand_paths", dpi=110)
+    return fig
+
+
+def figure_hand_paths(variants: dict[str, Variant], directory: Path) -> Path:
+    return save(hand_paths_figure(variants), directory, "preflex_fig_10_13A_hand_paths", dpi=110)
 
 
 def _arm(model, state, parameters):
@@ -49,15 +59,19 @@ def _arm(model, state, parameters):
     return np.array([[0.0, 0.0], elbow, hand])
 
 
-def figure_stick(variants: dict[str, Variant], directory: Path) -> Path:
-    """Fig. 10.13B: whole-arm stick figures for IV-A and IV-E, and the horizontal hand position."""
-    plt = pyplot()
+def stick_figure(variants: dict[str, Variant]) -> Figure:
+    """Fig. 10.13B: whole-arm stick figures of IV-A and IV-E (shoulder at the origin), all on one
+    scale, and the horizontal hand position of both against time."""
     variant = variants["IV"]
-    fig, axes = plt.subplots(2, 4, figsize=(15, 7))
+    fig = new_figure(figsize=(15, 7.5))
+    grid = fig.add_gridspec(2, 4, width_ratios=(1, 1, 1, 1.25))
+    first = fig.add_subplot(grid[0, 0])
+    sticks = {(row, col): first if (row, col) == (0, 0) else fig.add_subplot(grid[row, col], sharex=first, sharey=first)
+              for row in range(2) for col in range(len(DIRECTIONS))}
     for row, pattern in enumerate(("A", "E")):
         parameters = variant.parameters[pattern]
         for col, direction in enumerate(DIRECTIONS):
-            axis = axes[row, col]
+            axis = sticks[(row, col)]
             states = variant.states[(pattern, direction)]
             for k, state in enumerate(states):
                 points = _arm(variant.model, state, parameters)
@@ -65,67 +79,117 @@ def figure_stick(variants: dict[str, Variant], directory: Path) -> Path:
                           alpha=0.25 + 0.75 * k / (len(states) - 1))
             axis.set_aspect("equal")
             axis.set_title(f"IV-{pattern}, gun {direction}", fontsize=9)
-        axis = axes[row, 3]
-        for p in ("A", "E"):
-            hand = variant.hand[(p, "horizontal")]
-            axis.plot(np.arange(len(hand)) * preflex.OUTPUT_STEP * 1e3, hand[:, 0], ".-", label=f"IV-{p}")
-        axis.set_xlabel("time (ms)")
-        axis.set_ylabel("hand x (m)")
-        axis.set_title("horizontal hand position, gun horizontal", fontsize=9)
-        axis.legend(fontsize=8)
-    fig.suptitle("Whole arm every 10 ms (Fig. 10.13B), darker = later")
+            axis.set_xlabel("x (m)")
+            axis.set_ylabel("y (m)")
+    hand_x = fig.add_subplot(grid[:, 3])
+    for pattern, style in (("A", "-"), ("E", "--")):
+        for direction in DIRECTIONS:
+            hand = variant.hand[(pattern, direction)]
+            hand_x.plot(np.arange(len(hand)) * preflex.OUTPUT_STEP * 1e3, hand[:, 0], ".", ls=style,
+                        color=COLOURS[direction], label=f"IV-{pattern}, gun {direction}")
+    hand_x.set_xlabel("time after the recoil (ms)")
+    hand_x.set_ylabel("hand x (m)")
+    hand_x.set_title("horizontal hand position", fontsize=9)
+    hand_x.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.09), ncol=2)
+    fig.suptitle("Whole arm every 10 ms for 100 ms after the recoil (Fig. 10.13B), set IV; darker = later; "
+                 "shoulder at (0, 0); all arm panels on one scale")
     fig.tight_layout()
-    return save(fig, directory, "preflex_fig_10_13B_stick_figures", dpi=110)
+    return fig
 
 
-def _draw_ellipse(axis, info: Ellipse, scale: float, colour: str, label: str | None) -> None:
-    if not info.stable:
-        return
+def figure_stick(variants: dict[str, Variant], directory: Path) -> Path:
+    return save(stick_figure(variants), directory, "preflex_fig_10_13B_stick_figures", dpi=110)
+
+
+def _ellipse_points(info: Ellipse, scale: float) -> np.ndarray:
+    """The ellipse of ``info`` with its axes times ``scale``, as (100, 2) points."""
     angle = math.radians(info.orientation_deg)
     t = np.linspace(0, 2 * math.pi, 100)
     a, b = info.axes[0] * scale, info.axes[1] * scale
-    x = a * np.cos(t) * math.cos(angle) - b * np.sin(t) * math.sin(angle)
-    y = a * np.cos(t) * math.sin(angle) + b * np.sin(t) * math.cos(angle)
-    axis.plot(x, y, color=colour, label=label)
+    return np.column_stack([a * np.cos(t) * math.cos(angle) - b * np.sin(t) * math.sin(angle),
+                            a * np.cos(t) * math.sin(angle) + b * np.sin(t) * math.cos(angle)])
 
 
-def figure_ellipses(variants: dict[str, Variant], directory: Path) -> Path:
-    """Fig. 10.14: stiffness (force of a 1 cm displacement) and viscosity (force of a 10 cm/s
-    movement) ellipses at the 1:10 scaling; total stiffness, gravity term included."""
-    plt = pyplot()
-    fig, axes = plt.subplots(len(SETS), len(PATTERNS), figsize=(13, 10.5), sharex=True, sharey=True)
+def _nice_floor(value: float) -> float:
+    """The largest of 1, 2, 5 × 10^k not above ``value`` (1 for values ≤ 1)."""
+    if value <= 1:
+        return 1.0
+    decade = 10.0 ** math.floor(math.log10(value))
+    return max(m * decade for m in (1, 2, 5) if m * decade <= value)
+
+
+def stiffness_magnification(variants: dict[str, Variant]) -> float:
+    """The factor (1, 2, 5 × 10^k) that brings the largest drawn stiffness ellipse (1 cm) up to the
+    size of the largest viscosity ellipse (10 cm/s) of Fig. 10.14."""
+    def largest(key: str, scale: float) -> float:
+        return max((variants[s].impedance[p][key].axes[0] * scale for s in SETS for p in PATTERNS
+                    if variants[s].impedance[p][key].stable), default=0.0)
+
+    stiffness = largest("stiffness_ellipse", STIFFNESS_DISPLACEMENT)
+    viscosity = largest("viscosity_ellipse", VISCOSITY_SPEED)
+    return _nice_floor(viscosity / stiffness) if stiffness > 0 else 1.0
+
+
+def ellipses_figure(variants: dict[str, Variant]) -> Figure:
+    """Fig. 10.14: viscosity ellipses (force of a 10 cm/s movement, the chapter's 1:10 scaling) and
+    stiffness ellipses (force of a 1 cm displacement, gravity term included) magnified by
+    :func:`stiffness_magnification`, with a second scale (top, right) in the stiffness's newtons."""
+    magnification = stiffness_magnification(variants)
+    fig = new_figure(figsize=(13, 9.8))
+    axes = fig.subplots(len(SETS), len(PATTERNS), sharex=True, sharey=True)
     for i, s in enumerate(SETS):
         for j, p in enumerate(PATTERNS):
             axis = axes[i, j]
             data = variants[s].impedance[p]
-            stiffness, viscosity = data["stiffness_ellipse"], data["viscosity_ellipse"]
-            _draw_ellipse(axis, stiffness, 0.01, "tab:purple", None)
-            _draw_ellipse(axis, viscosity, 0.10, "tab:orange", None)
-            notes = [f"{n} {'zero' if e.zero else 'unstable'}" for n, e in (("stiffness", stiffness),
-                                                                             ("viscosity", viscosity)) if not e.stable]
+            for key, scale, colour in (("stiffness_ellipse", STIFFNESS_DISPLACEMENT * magnification, "tab:purple"),
+                                       ("viscosity_ellipse", VISCOSITY_SPEED, "tab:orange")):
+                if data[key].stable:
+                    points = _ellipse_points(data[key], scale)
+                    axis.plot(points[:, 0], points[:, 1], color=colour, gid=key.split("_")[0])
+            notes = [f"{n} {'zero' if e.zero else 'unstable'}" for n, e in (("stiffness", data["stiffness_ellipse"]),
+                                                                             ("viscosity", data["viscosity_ellipse"]))
+                     if not e.stable]
             if notes:
-                axis.text(0.5, 0.08, ", ".join(notes), transform=axis.transAxes, ha="center", fontsize=7, color="k")
+                axis.text(0.5, 0.06, ", ".join(notes), transform=axis.transAxes, ha="center", fontsize=7, color="k")
             axis.set_aspect("equal")
+            axis.axhline(0, color="0.85", lw=0.6, zorder=0)
+            axis.axvline(0, color="0.85", lw=0.6, zorder=0)
             if i == 0:
                 axis.set_title(f"pattern {p}")
+                top = axis.secondary_xaxis("top", functions=(lambda f: f / magnification, lambda f: f * magnification))
+                top.tick_params(labelsize=7, colors="tab:purple")
+                top.set_xlabel("stiffness Fx (N)", color="tab:purple", fontsize=8)
             if j == 0:
-                axis.set_ylabel(f"set {s}\nforce (N)")
+                axis.set_ylabel(f"set {s}\nFy (N)")
+            if j == len(PATTERNS) - 1:
+                right = axis.secondary_yaxis("right", functions=(lambda f: f / magnification, lambda f: f * magnification))
+                right.tick_params(labelsize=7, colors="tab:purple")
+                right.set_ylabel("stiffness Fy (N)", color="tab:purple", fontsize=8)
+            if i == len(SETS) - 1:
+                axis.set_xlabel("Fx (N)")
     from matplotlib.lines import Line2D
 
-    fig.legend([Line2D([], [], color="tab:purple"), Line2D([], [], color="tab:orange")],
-               ["stiffness: force of a 1 cm displacement", "viscosity: force of a 10 cm/s movement"],
-               loc="upper right", fontsize=8)
-    fig.suptitle("Endpoint impedance at the initial posture (Fig. 10.14), restoring force in N (scaled 1:10)\n"
+    times = f"×{magnification:g}"
+    fig.legend([Line2D([], [], color="tab:orange"), Line2D([], [], color="tab:purple")],
+               ["viscosity: force of a 10 cm/s movement (black scales, left and bottom)",
+                f"stiffness: force of a 1 cm displacement, drawn magnified {times} "
+                "(purple scales, top and right, in its own N)"],
+               loc="lower center", ncol=2, fontsize=9)
+    fig.suptitle("Endpoint impedance at the initial posture (Fig. 10.14): restoring force (N) of a 10 cm/s movement "
+                 f"and of a 1 cm displacement,\nstiffness ellipses magnified {times} to be comparable with viscosity; "
                  "stiffness includes the gravity term; no ellipse = zero, or not positive definite (unstable)",
                  fontsize=10)
-    fig.tight_layout(rect=(0, 0, 0.92, 0.96))
-    return save(fig, directory, "preflex_fig_10_14_impedance", dpi=110)
+    fig.tight_layout(rect=(0, 0.03, 1, 0.97))
+    return fig
 
 
-def figure_operating_points(variants: dict[str, Variant], directory: Path) -> Path:
+def figure_ellipses(variants: dict[str, Variant], directory: Path) -> Path:
+    return save(ellipses_figure(variants), directory, "preflex_fig_10_14_impedance", dpi=110)
+
+
+def operating_points_figure(variants: dict[str, Variant]) -> Figure:
     """Each muscle's fascicle lengths and velocities visited in III-E (gun horizontal), on the
-    FL and FV curves of the feline slow-twitch set."""
-    plt = pyplot()
+    FL curve and the FV curves at the shortest and longest visited lengths (feline slow-twitch)."""
     from ..muscle import components
     from ..muscle.parameter_sets import FIBER_SETS
 
@@ -134,26 +198,39 @@ def figure_operating_points(variants: dict[str, Variant], directory: Path) -> Pa
     states = variant.states[("E", "horizontal")]
     parameters = variant.parameters["E"]
     values = dict(zip(variant.model.parameters, parameters))
-    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4))
-    lengths = np.linspace(0.3, 1.6, 200)
-    left.plot(lengths, [float(components.active_force_length(L, table)) for L in lengths], "k", lw=1)
-    velocities = np.linspace(-4.0, 3.0, 300)
-    right.plot(velocities, [float(components.force_velocity(V, 0.9, table)) for V in velocities], "k", lw=1)
+    fig = new_figure(figsize=(11, 4.2))
+    left, right = fig.subplots(1, 2)
+    visited = {}
     for muscle in preflex.FLEXORS + preflex.EXTENSORS:
         L0 = values[f"{muscle}.optimal_fascicle_length"]
         outputs = [variant.model.muscle(muscle, x, parameters=parameters) for x in states]
-        L = np.array([o["fascicle_length"] for o in outputs]) / L0
-        V = np.array([o["fascicle_velocity"] for o in outputs]) / L0
+        visited[muscle] = (np.array([o["fascicle_length"] for o in outputs]) / L0,
+                           np.array([o["fascicle_velocity"] for o in outputs]) / L0, outputs)
+    all_L = np.concatenate([v[0] for v in visited.values()])
+    all_V = np.concatenate([v[1] for v in visited.values()])
+    lengths = np.linspace(0.3, 1.6, 200)
+    left.plot(lengths, [float(components.active_force_length(L, table)) for L in lengths], "k", lw=1)
+    velocities = np.linspace(min(-4.0, all_V.min() - 0.2), max(3.0, all_V.max() + 0.2), 300)
+    for L, style in ((all_L.min(), ":"), (all_L.max(), "-")):
+        right.plot(velocities, [float(components.force_velocity(V, L, table)) for V in velocities], "k", lw=1,
+                   ls=style, label=f"FV curve at {L:.2f} L0")
+    for muscle, (L, V, outputs) in visited.items():
         line, = left.plot(L, [o["force_length"] for o in outputs], ".", label=muscle)
         right.plot(V, [o["force_velocity"] for o in outputs], ".", color=line.get_color())
     left.set_xlabel("fascicle length (L0)")
-    left.set_ylabel("FL")
-    right.set_xlabel("fascicle velocity (L0/s)")
-    right.set_ylabel("FV (curve drawn at 0.9 L0)")
-    left.legend(fontsize=7)
-    fig.suptitle("Operating points every 10 ms, set III pattern E, gun horizontal")
+    left.set_ylabel("FL (fraction of F0)")
+    right.set_xlabel("fascicle velocity (L0/s, shortening < 0)")
+    right.set_ylabel("FV (fraction of isometric force)")
+    left.legend(fontsize=7, loc="lower left")
+    right.legend(fontsize=7, loc="lower right")
+    fig.suptitle("Operating points every 10 ms, set III pattern E, gun horizontal; FV depends on length: "
+                 "curves at the shortest and longest visited lengths", fontsize=10)
     fig.tight_layout()
-    return save(fig, directory, "preflex_operating_points", dpi=110)
+    return fig
+
+
+def figure_operating_points(variants: dict[str, Variant], directory: Path) -> Path:
+    return save(operating_points_figure(variants), directory, "preflex_operating_points", dpi=110)
 
 
 def _ellipse_row(info: Ellipse) -> dict:
