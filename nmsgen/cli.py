@@ -143,22 +143,12 @@ def _induced(args: argparse.Namespace) -> None:
     for muscle, values in result.unit_muscles.items():
         print(f"{'per N of ' + muscle:<{width}}" + "".join(f"{v:14.4g}" for v in values))
     if args.output:
-        from .studies.figures import pyplot, save
+        from .studies.induced_figure import figure_induced
 
-        plt = pyplot()
-        fig, axis = plt.subplots(figsize=(7, 4))
-        sources = result.sources()
-        index = np.arange(len(result.coordinates))
-        width_bar = 0.8 / len(sources)
-        for k, (source, values) in enumerate(sources.items()):
-            axis.bar(index + k * width_bar, values, width_bar, label=source)
-        axis.set_xticks(index + 0.4 - width_bar / 2, result.coordinates)
-        axis.set_ylabel("induced joint acceleration (rad/s²)")
-        axis.axhline(0, color="k", lw=0.8)
-        axis.legend(fontsize=8)
         directory = Path(args.output)
         directory.mkdir(parents=True, exist_ok=True)
-        print(save(fig, directory, f"{compiled.name}_induced_accelerations"))
+        print(figure_induced(result, directory, f"{compiled.name}_induced_accelerations",
+                             f"{compiled.name}: induced joint accelerations"))
 
 
 def _moment_arms(args: argparse.Namespace) -> None:

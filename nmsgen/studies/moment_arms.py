@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -28,7 +29,10 @@ from ..compiled import CompiledModel
 from ..errors import ModelError
 from ..models import bundled_spec
 from ..symbolic_model import load
-from .figures import pyplot, save
+from .figures import new_figure, save
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 
 @dataclass(frozen=True)
@@ -81,18 +85,23 @@ def dominant_axes(model: CompiledModel, muscle: str) -> dict[str, float]:
     return {axis: counts.get(axis, 0) / total for axis in model.coordinates}
 
 
-def figure_sweep(result: Sweep, directory: Path, stem: str, title: str) -> Path:
-    plt = pyplot()
-    fig, axis = plt.subplots(figsize=(6.5, 4))
+def sweep_figure(result: Sweep, title: str) -> Figure:
+    """A sweep's moment arms (mm) about every crossed axis against the swept angle (deg)."""
+    fig = new_figure(figsize=(6.5, 4))
+    axis = fig.subplots()
     for coordinate, arms in result.moment_arms.items():
         axis.plot(np.degrees(result.angles), arms * 1e3, label=f"about {coordinate}")
     axis.axhline(0, color="k", lw=0.8)
     axis.set_xlabel(f"{result.coordinate} angle (deg)")
-    axis.set_ylabel("moment arm (mm)")
+    axis.set_ylabel("moment arm r = −∂L/∂q (mm)")
     axis.set_title(title, fontsize=10)
     axis.legend(fontsize=8)
     fig.tight_layout()
-    return save(fig, directory, stem)
+    return fig
+
+
+def figure_sweep(result: Sweep, directory: Path, stem: str, title: str) -> Path:
+    return save(sweep_figure(result, title), directory, stem)
 
 
 def reproduce(directory: str | Path) -> Path:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,7 +22,10 @@ from ..chapter_forms import three_segment_form, two_segment_form
 from ..compiled import CompiledModel
 from ..models import bundled_spec
 from ..symbolic_model import SymbolicModel, load
-from .figures import pyplot, save
+from .figures import new_figure, save
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 #: (ankle angle, knee flexion) in degrees, upright to crouched. 90° ankle = shank vertical.
 POSTURES_DEG: tuple[tuple[float, float], ...] = ((90, 0), (85, 10), (80, 25), (75, 45), (70, 70), (70, 100))
@@ -62,10 +66,13 @@ def soleus_results(two: CompiledModel, three: CompiledModel) -> list[PostureResu
     return results
 
 
-def _figure(three: CompiledModel, results: list[PostureResult], directory: Path) -> Path:
-    plt = pyplot()
-    fig, (ax_pose, ax_acc) = plt.subplots(1, 2, figsize=(10, 4.2))
-    colours = plt.cm.viridis(np.linspace(0, 0.9, len(results)))
+def posture_figure(three: CompiledModel, results: list[PostureResult]) -> Figure:
+    """The postures (3-segment model) and the accelerations the soleus torque induces at each."""
+    from matplotlib import colormaps
+
+    fig = new_figure(figsize=(11, 4.6))
+    ax_pose, ax_acc = fig.subplots(1, 2, width_ratios=(1, 1.3))
+    colours = colormaps["viridis"](np.linspace(0, 0.9, len(results)))
     for colour, result in zip(colours, results):
         state = np.array([math.radians(result.ankle_deg), math.radians(result.knee_deg), 0, 0])
         parameters = three.parameter_vector()
@@ -80,22 +87,26 @@ def _figure(three: CompiledModel, results: list[PostureResult], directory: Path)
     ax_pose.set_aspect("equal")
     ax_pose.set_xlabel("x (m)")
     ax_pose.set_ylabel("y (m)")
-    ax_pose.set_title("Postures (3-segment model)")
-    ax_pose.legend(fontsize=7, loc="upper left")
+    ax_pose.set_title("Postures (3-segment model; foot in black)", fontsize=10)
+    ax_pose.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), title="posture")
     labels = [f"{r.ankle_deg:g}/{r.knee_deg:g}" for r in results]
     index = np.arange(len(results))
     width = 0.27
-    ax_acc.bar(index - width, [r.two_segment_ankle for r in results], width, label="2-seg: ankle")
-    ax_acc.bar(index, [r.three_segment_ankle for r in results], width, label="3-seg: ankle")
+    ax_acc.bar(index - width, [r.two_segment_ankle for r in results], width, label="2-seg: ankle extension")
+    ax_acc.bar(index, [r.three_segment_ankle for r in results], width, label="3-seg: ankle extension")
     ax_acc.bar(index + width, [-r.three_segment_knee for r in results], width, label="3-seg: knee extension")
     ax_acc.axhline(0, color="k", lw=0.8)
     ax_acc.set_xticks(index, labels)
     ax_acc.set_xlabel("posture: ankle / knee flexion (deg)")
-    ax_acc.set_ylabel(f"acceleration per {SOLEUS_TORQUE:g} N m soleus torque (rad/s²)")
-    ax_acc.set_title("Accelerations induced by an ankle-only torque")
+    ax_acc.set_ylabel(f"acceleration per {SOLEUS_TORQUE:g} N m (rad/s²)")
+    ax_acc.set_title("Accelerations induced by an ankle-only (soleus) torque", fontsize=10)
     ax_acc.legend(fontsize=8)
     fig.tight_layout()
-    return save(fig, directory, "zajac_gordon")
+    return fig
+
+
+def _figure(three: CompiledModel, results: list[PostureResult], directory: Path) -> Path:
+    return save(posture_figure(three, results), directory, "zajac_gordon")
 
 
 def _equation_block(model: SymbolicModel) -> str:
