@@ -211,8 +211,13 @@ class CompiledModel:
         residual = self.functions["tendon_equilibrium"](full, r, *extra)
         scale = 1.0 / max(1.0, float(np.abs(np.asarray(self.functions["tendon_equilibrium"](state, r, *extra))).max()))
         problem = ca.Function("equilibrium", [unknown, fixed], [residual * scale])
+        # From a slack tendon with the fascicle at L0 the residual is nearly flat, so Newton's full
+        # step can leave the domain (a negative fascicle length stretches the tendon until its
+        # exp overflows); the line search rejects such trial points and halves the step. Their
+        # "Inf detected" warnings are therefore noise; a real failure is caught by the check below.
         solver = ca.rootfinder("tendon_equilibrium", "newton", problem,
-                               {"abstol": tolerance, "max_iter": 100, "error_on_fail": False})
+                               {"abstol": tolerance, "max_iter": 100, "error_on_fail": False,
+                                "show_eval_warnings": False})
         solved = state.copy()
         solved[indices] = np.array(solver(state[indices], state)).ravel()
         check = np.abs(np.asarray(self.functions["tendon_equilibrium"](solved, r, *extra))).ravel()
