@@ -48,6 +48,7 @@ def induced_figure(result: InducedAccelerations, title: str = "") -> Figure:
     if result.muscles:
         panels += [(result.muscles, MUSCLE_TITLE, "rad/s²"), (result.unit_muscles, UNIT_TITLE, "rad/s² per N")]
     fig = new_figure(figsize=(max(6.5, 4.6 * len(panels) + 0.6), 5.2), layout="constrained")
+    fig.get_layout_engine().set(w_pad=0.1, h_pad=0.1)   # inches kept clear at the canvas edge
     axes = np.atleast_1d(fig.subplots(1, len(panels)))
     for axis, (series, panel_title, unit) in zip(axes, panels):
         _bars(axis, result.coordinates, series, panel_title, unit)

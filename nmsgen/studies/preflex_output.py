@@ -145,7 +145,7 @@ def ellipses_figure(variants: dict[str, Variant]) -> Figure:
                                        ("viscosity_ellipse", VISCOSITY_SPEED, "tab:orange")):
                 if data[key].stable:
                     points = _ellipse_points(data[key], scale)
-                    axis.plot(points[:, 0], points[:, 1], color=colour, gid=key.split("_")[0])
+                    axis.plot(points[:, 0], points[:, 1], color=colour)
             notes = [f"{n} {'zero' if e.zero else 'unstable'}" for n, e in (("stiffness", data["stiffness_ellipse"]),
                                                                              ("viscosity", data["viscosity_ellipse"]))
                      if not e.stable]
