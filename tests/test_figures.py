@@ -227,3 +227,9 @@ def test_moment_arm_figure_states_the_sign_convention():
     fig = sweep_figure(sweep(compiled_bundled("ankle_3axis"), "abductor", "adduction", 7), "abductor")
     assert "−∂L/∂q" in fig.axes[0].get_ylabel() and "(mm)" in fig.axes[0].get_ylabel()
     assert not math.isnan(fig.axes[0].get_ylim()[0])
+
+
+@pytest.mark.parametrize("ratio, factor", [(23.3, 20), (7.0, 5), (1.5, 1), (0.3, 1), (100.0, 100), (999.0, 500),
+                                           (0.0, 1)])
+def test_stiffness_magnification_is_a_round_factor_not_above_the_size_ratio(ratio, factor):
+    assert preflex_output._nice_floor(ratio) == factor

@@ -101,6 +101,7 @@ def sweep_figure(result: Sweep, title: str) -> Figure:
 
 
 def figure_sweep(result: Sweep, directory: Path, stem: str, title: str) -> Path:
+    """:func:`sweep_figure` as ``<stem>.png`` and ``.svg`` in ``directory``; the PNG's path."""
     return save(sweep_figure(result, title), directory, stem)
 
 

@@ -49,6 +49,7 @@ def hand_paths_figure(variants: dict[str, Variant]) -> Figure:
 
 
 def figure_hand_paths(variants: dict[str, Variant], directory: Path) -> Path:
+    """:func:`hand_paths_figure` as PNG and SVG in ``directory``; the PNG's path."""
     return save(hand_paths_figure(variants), directory, "preflex_fig_10_13A_hand_paths", dpi=110)
 
 
@@ -98,6 +99,7 @@ def stick_figure(variants: dict[str, Variant]) -> Figure:
 
 
 def figure_stick(variants: dict[str, Variant], directory: Path) -> Path:
+    """:func:`stick_figure` as PNG and SVG in ``directory``; the PNG's path."""
     return save(stick_figure(variants), directory, "preflex_fig_10_13B_stick_figures", dpi=110)
 
 
@@ -169,14 +171,13 @@ def ellipses_figure(variants: dict[str, Variant]) -> Figure:
                 axis.set_xlabel("Fx (N)")
     from matplotlib.lines import Line2D
 
-    times = f"×{magnification:g}"
+    drawn = f"drawn magnified ×{magnification:g}" if magnification > 1 else "drawn at its true size"
     fig.legend([Line2D([], [], color="tab:orange"), Line2D([], [], color="tab:purple")],
                ["viscosity: force of a 10 cm/s movement (black scales, left and bottom)",
-                f"stiffness: force of a 1 cm displacement, drawn magnified {times} "
-                "(purple scales, top and right, in its own N)"],
+                f"stiffness: force of a 1 cm displacement, {drawn} (purple scales, top and right, in its own N)"],
                loc="lower center", ncol=2, fontsize=9)
     fig.suptitle("Endpoint impedance at the initial posture (Fig. 10.14): restoring force (N) of a 10 cm/s movement "
-                 f"and of a 1 cm displacement,\nstiffness ellipses magnified {times} to be comparable with viscosity; "
+                 f"and of a 1 cm displacement,\nstiffness ellipses {drawn} to compare with viscosity; "
                  "stiffness includes the gravity term; no ellipse = zero, or not positive definite (unstable)",
                  fontsize=10)
     fig.tight_layout(rect=(0, 0.03, 1, 0.97))
@@ -184,6 +185,7 @@ def ellipses_figure(variants: dict[str, Variant]) -> Figure:
 
 
 def figure_ellipses(variants: dict[str, Variant], directory: Path) -> Path:
+    """:func:`ellipses_figure` as PNG and SVG in ``directory``; the PNG's path."""
     return save(ellipses_figure(variants), directory, "preflex_fig_10_14_impedance", dpi=110)
 
 
@@ -230,6 +232,7 @@ def operating_points_figure(variants: dict[str, Variant]) -> Figure:
 
 
 def figure_operating_points(variants: dict[str, Variant], directory: Path) -> Path:
+    """:func:`operating_points_figure` as PNG and SVG in ``directory``; the PNG's path."""
     return save(operating_points_figure(variants), directory, "preflex_operating_points", dpi=110)
 
 

@@ -106,6 +106,7 @@ def posture_figure(three: CompiledModel, results: list[PostureResult]) -> Figure
 
 
 def _figure(three: CompiledModel, results: list[PostureResult], directory: Path) -> Path:
+    """:func:`posture_figure` as ``zajac_gordon.png`` and ``.svg`` in ``directory``."""
     return save(posture_figure(three, results), directory, "zajac_gordon")
 
 
