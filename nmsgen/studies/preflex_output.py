@@ -158,12 +158,13 @@ def ellipses_figure(variants: dict[str, Variant]) -> Figure:
             axis.axvline(0, color="0.85", lw=0.6, zorder=0)
             if i == 0:
                 axis.set_title(f"pattern {p}")
+            if i == 0 and magnification > 1:
                 top = axis.secondary_xaxis("top", functions=(lambda f: f / magnification, lambda f: f * magnification))
                 top.tick_params(labelsize=7, colors="tab:purple")
                 top.set_xlabel("stiffness Fx (N)", color="tab:purple", fontsize=8)
             if j == 0:
                 axis.set_ylabel(f"set {s}\nFy (N)")
-            if j == len(PATTERNS) - 1:
+            if j == len(PATTERNS) - 1 and magnification > 1:
                 right = axis.secondary_yaxis("right", functions=(lambda f: f / magnification, lambda f: f * magnification))
                 right.tick_params(labelsize=7, colors="tab:purple")
                 right.set_ylabel("stiffness Fy (N)", color="tab:purple", fontsize=8)
@@ -171,10 +172,11 @@ def ellipses_figure(variants: dict[str, Variant]) -> Figure:
                 axis.set_xlabel("Fx (N)")
     from matplotlib.lines import Line2D
 
-    drawn = f"drawn magnified ×{magnification:g}" if magnification > 1 else "drawn at its true size"
+    drawn = f"drawn magnified ×{magnification:g}" if magnification > 1 else "drawn at true size"
+    second_scale = " (purple scales, top and right, in its own N)" if magnification > 1 else ""
     fig.legend([Line2D([], [], color="tab:orange"), Line2D([], [], color="tab:purple")],
-               ["viscosity: force of a 10 cm/s movement (black scales, left and bottom)",
-                f"stiffness: force of a 1 cm displacement, {drawn} (purple scales, top and right, in its own N)"],
+               ["viscosity: force of a 10 cm/s movement" + (" (black scales, left and bottom)" if second_scale else ""),
+                f"stiffness: force of a 1 cm displacement, {drawn}{second_scale}"],
                loc="lower center", ncol=2, fontsize=9)
     fig.suptitle("Endpoint impedance at the initial posture (Fig. 10.14): restoring force (N) of a 10 cm/s movement "
                  f"and of a 1 cm displacement,\nstiffness ellipses {drawn} to compare with viscosity; "
