@@ -227,3 +227,62 @@ def test_trajectory_separates_speeds_and_muscle_states():
     assert trajectory.speeds.shape == (3, 1)
     assert trajectory.muscle_states.shape == (3, 2)
     np.testing.assert_array_equal(trajectory.muscle_states[0], model.initial_state[2:])
+
+
+def test_compliant_tendon_with_first_order_activation_keeps_each_states_own_rate():
+    """Issue 8, finding 3: with a compliant tendon and a first-order activation every state got
+    another state's rate (d(fascicle length)/dt was the activation rate, 16.67 /s here)."""
+    spec = 'properties = "IV"\ntendon_length = 0.1\njunction_mass = 0.01\n' \
+           'activation = { type = "first_order", initial = 0.5, rise_time = 0.03, fall_time = 0.15 }\n'
+    model = build(spec)
+    names = model.state_names
+    x = model.state_vector(muscle_states={"m.activation": 0.5, "m.fascicle_velocity": 0.0})
+    x[names.index("m.fascicle_length")] += 0.001  # off the tendon equilibrium: the junction mass accelerates
+    rates = model.forward_dynamics(x, model.input_vector({"m.excitation": 1.0}))
+    assert rates[names.index("m.fascicle_length")] == 0.0                     # = the fascicle velocity
+    assert rates[names.index("m.activation")] == pytest.approx((1.0 - 0.5) / 0.03, rel=1e-12)  # 16.67 /s
+    # m v' = F_SE − F_CE, each from the published formulas (feline generic and slow-twitch sets).
+    p = FIBER_SETS["feline_slow"]
+    L0, L0T, F0, a = 0.05, 0.1, 100.0, 0.5
+
+    def fascicle_force(L):  # at zero velocity: FV = 1, no viscous stretch
+        fl = math.exp(-abs((L ** p["beta"] - 1) / p["omega"]) ** p["rho"])
+        compression = min(p["c2"] * (math.exp(p["k2"] * (L - p["Lr2"])) - 1), 0)
+        stretch = p["c1"] * p["k1"] * math.log(math.exp((L / 1.3 - p["Lr1"]) / p["k1"]) + 1)
+        return F0 * max(a * (fl + compression) + stretch, 0)
+
+    def tendon_force(stretch):
+        return F0 * p["cT"] * p["kT"] * math.log(math.exp((stretch - p["LrT"]) / p["kT"]) + 1)
+
+    # The initial path: fascicle 0.9 L0 plus the tendon stretched to carry the fascicle's force.
+    force0 = fascicle_force(0.9) / F0
+    path = 0.9 * L0 + L0T * (p["kT"] * math.log(math.exp(force0 / (p["cT"] * p["kT"])) - 1) + p["LrT"])
+    fascicle = 0.9 * L0 + 0.001
+    expected = (tendon_force((path - fascicle) / L0T) - fascicle_force(fascicle / L0)) / 0.01
+    assert rates[names.index("m.fascicle_velocity")] == pytest.approx(expected, rel=1e-9)
+
+
+TENDON_LONGER_THAN_PATH = BASE.replace("initial_fascicle_length = 0.9", "path_length = 0.05") + \
+    'tendon = "rigid"\ntendon_length = 0.08\nactivation = 0.2\n'
+
+
+def test_initial_state_error_is_an_nmsgen_error():
+    """Issue 8, finding 14: ``InitialStateError`` escaped ``except NmsgenError`` when a caller
+    builds a muscle itself (the derivations re-raise it as a ModelError)."""
+    from nmsgen.errors import NmsgenError
+    from nmsgen.muscle import assembly
+    from nmsgen.symbolic_model import _Derivation
+
+    spec = nmsgen.parse_spec(TENDON_LONGER_THAN_PATH, "unit.toml")
+    with pytest.raises(NmsgenError, match="the path .* is not longer than the tendon"):
+        assembly.build(spec.muscles[0], _Derivation(spec))
+
+
+def test_initial_state_error_is_one_line_from_the_command(tmp_path, capsys):
+    from nmsgen.cli import main
+
+    spec = tmp_path / "unit.toml"
+    spec.write_text(TENDON_LONGER_THAN_PATH, encoding="utf-8")
+    assert main(["derive", str(spec)]) == 2
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and error.startswith(f"nmsgen: error: {spec}: muscles[0] (m): the path ")

@@ -20,13 +20,14 @@ from typing import Protocol
 
 import sympy
 
+from ..errors import NmsgenError
 from ..spec_muscles import Muscle
 from . import activation as activation_models
 from . import components
 from .parameter_sets import FIBER_SETS, GENERIC_KEYS
 
 
-class InitialStateError(Exception):
+class InitialStateError(NmsgenError):
     """No consistent initial fascicle length exists for a muscle (the message names it)."""
 
 
@@ -142,9 +143,10 @@ def build(muscle: Muscle, context: Context) -> MusculotendonModel:
 
     # Geometry: path length and its rate.
     n = len(context.coordinates)
-    states: list[sympy.Symbol] = []
-    rates: list[sympy.Expr] = []
-    initial: list[float] = []
+    # Each source's states as (state, its rate, its initial value), so no state gets another's rate.
+    geometry_states: list[tuple[sympy.Symbol, sympy.Expr, float]] = []
+    fascicle_states: list[tuple[sympy.Symbol, sympy.Expr, float]] = []
+    activation_states: list[tuple[sympy.Symbol, sympy.Expr, float]] = []
     inputs: list[sympy.Symbol] = []
     gradient = [sympy.S.Zero] * n
     if muscle.geometry == "path":
@@ -163,9 +165,7 @@ def build(muscle: Muscle, context: Context) -> MusculotendonModel:
     if muscle.geometry == "prescribed":
         path = context.symbol(f"{name}.path_length", "L", name)
         path_rate = context.symbol(f"{name}.path_velocity", r"\dot{L}", name)
-        states.append(path)
-        rates.append(path_rate)
-        initial.append(initial_path)
+        geometry_states.append((path, path_rate, initial_path))
         inputs.append(path_rate)
     elif muscle.geometry == "path":
         gradient = [sympy.diff(path, q) for q in context.coordinates]
@@ -196,8 +196,6 @@ def build(muscle: Muscle, context: Context) -> MusculotendonModel:
     if muscle.tendon == "compliant":
         fascicle = context.symbol(f"{name}.fascicle_length", r"\ell", name)
         fascicle_rate = context.symbol(f"{name}.fascicle_velocity", r"\dot{\ell}", name)
-        states += [fascicle, fascicle_rate]
-        initial += [initial_fascicle, 0.0]
         fascicle_state = fascicle
     else:
         fascicle, fascicle_rate = path - tendon_length, path_rate
@@ -221,9 +219,7 @@ def build(muscle: Muscle, context: Context) -> MusculotendonModel:
                 excitation, state, context.parameter(who, "rise_time", r"T_{rise}", fiber.activation.rise_time),
                 context.parameter(who, "fall_time", r"T_{fall}", fiber.activation.fall_time), fiber.activation.level)
             inputs.append(excitation)
-            states += list(model.states)
-            rates += list(model.rates)
-            initial += list(model.initial)
+            activation_states += zip(model.states, model.rates, model.initial)
             a = model.activation
         else:
             missing = [k for k in (("Tf1", "Tf2", "Tf3", "Tf4") + (("cY", "VY", "TY") if "cY" in numbers else ("aS1", "aS2", "TS")))
@@ -236,9 +232,7 @@ def build(muscle: Muscle, context: Context) -> MusculotendonModel:
                 firing, L, V, symbols, lambda state: context.symbol(f"{who}.{state}", state, who),
                 initial_fascicle / muscle.optimal_fascicle_length, slow="cY" in numbers)
             inputs.append(firing)
-            states += list(model.states)
-            rates += list(model.rates)
-            initial += list(model.initial)
+            activation_states += zip(model.states, model.rates, model.initial)
             a = model.activation
         activations.append(a)
         outputs[f"activation.{fiber.name}" if not single else "activation"] = a
@@ -275,7 +269,8 @@ def build(muscle: Muscle, context: Context) -> MusculotendonModel:
     if muscle.tendon == "compliant":
         tendon_force = F0 * components.series_elastic_force((path - fascicle) / tendon_length, generic)
         mass = context.parameter(name, "junction_mass", "m_J", muscle.junction_mass)
-        rates += [fascicle_rate, (tendon_force - contractile) / mass]
+        fascicle_states += [(fascicle, fascicle_rate, initial_fascicle),
+                            (fascicle_rate, (tendon_force - contractile) / mass, 0.0)]
         static_terms = [fiber_term(symbols, sympy.S.Zero)[2] for symbols in fiber_symbols]
         static_stretch = components.passive_stretch(L, 0, Lmax / L0, generic, viscosity=False) if muscle.passive else 0
         static = F0 * components.contractile_force(tuple(activations), fractions, tuple(static_terms), compression,
@@ -291,5 +286,7 @@ def build(muscle: Muscle, context: Context) -> MusculotendonModel:
         if arm != 0:
             outputs[f"moment_arm.{joint}"] = arm
             outputs[f"torque.{joint}"] = arm * force
-    return MusculotendonModel(name, force, moment_arms, tuple(states), tuple(rates), tuple(initial), tuple(inputs),
+    entries = geometry_states + fascicle_states + activation_states
+    states, rates, initial = (tuple(entry[k] for entry in entries) for k in range(3))
+    return MusculotendonModel(name, force, moment_arms, states, rates, initial, tuple(inputs),
                               outputs, residual, fascicle_state)
