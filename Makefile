@@ -46,6 +46,11 @@ test: $(INSTALLED)
 crosscheck: $(INSTALLED)
 	$(BIN)/python -m pytest -m crosscheck
 
+## matrix: the full feature matrix of muscle options (make test runs its pairwise covering set)
+.PHONY: matrix
+matrix: $(INSTALLED)
+	$(BIN)/python -m pytest tests/test_feature_matrix.py -m 'not crosscheck'
+
 ## bench: benchmarks side by side with the peers (PyDy, MuJoCo, OpenSim); prints ratios
 bench: $(BENCH_INSTALLED) $(OPENSIM_INSTALLED)
 	NMSGEN_OPENSIM_PYTHON=$(OPENSIM_VENV)/bin/python $(BIN)/python tests/benchmarks/run.py
