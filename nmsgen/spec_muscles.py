@@ -277,6 +277,9 @@ def _activation(v, value: Any, field: str) -> Activation:
     if kind not in ACTIVATION_KINDS[1:]:
         raise v.fail(f"{field}.type", f"unknown activation type '{kind}'; choose from input, first_order, "
                                       "virtual_muscle (or give a number for a constant activation)")
+    if kind == "virtual_muscle" and "initial" in table:
+        raise v.fail(f"{field}.initial", "a Virtual Muscle activation starts at rest (f_int = f_eff = 0); "
+                                         "it takes no initial value")
     initial = v.number(table.get("initial", 0.0), f"{field}.initial")
     if not 0.0 <= initial <= 1.0:
         raise v.fail(f"{field}.initial", f"activation must lie in [0, 1], got {initial:g}")

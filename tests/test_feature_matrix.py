@@ -191,6 +191,7 @@ class Expected:
     rates: dict[str, float]     # each muscle state's rate
     moment_arms: np.ndarray     # m
     force: float                # N, on the skeleton
+    outputs: dict[str, float]   # some of the muscle's outputs (SI units)
 
 
 def expected(c: Combination, model: CompiledModel, x: np.ndarray, r: np.ndarray) -> Expected:
@@ -211,6 +212,8 @@ def expected(c: Combination, model: CompiledModel, x: np.ndarray, r: np.ndarray)
     else:
         fascicle, fascicle_velocity = path - tendon, path_velocity
     L, V = fascicle / optimal, fascicle_velocity / optimal
+    outputs = {"path_length": path, "path_velocity": path_velocity, "fascicle_length": fascicle,
+               "fascicle_velocity": fascicle_velocity}
     length_switch, velocity_on, passive, viscosity = fs.PRESET_SWITCHES[c.preset]
     generic = FIBER_SETS[c.fibers[0][2]]
     active = 0.0
@@ -232,6 +235,8 @@ def expected(c: Combination, model: CompiledModel, x: np.ndarray, r: np.ndarray)
             rates.update(zip((f"{who}.{s}" for s in ("f_int", "f_eff", "L_eff", "Y" if slow else "S")), vm_rates))
         fl = force_length(fs.INITIAL_FASCICLE if length_switch == "frozen" else L, p)
         fv = force_velocity(V, L, p) if velocity_on else 1.0
+        suffix = "" if c.populations == 1 else f".{name}"
+        outputs.update({f"activation{suffix}": a, f"force_length{suffix}": fl, f"force_velocity{suffix}": fv})
         active += fraction * a * (fl * fv + (compression(L, generic) if passive else 0.0))
     parallel = stretch(L, V, maximal / optimal, generic, viscosity) if passive else 0.0
     contractile = fs.F0 * max(active + parallel, 0.0)
@@ -240,7 +245,12 @@ def expected(c: Combination, model: CompiledModel, x: np.ndarray, r: np.ndarray)
         force = fs.F0 * tendon_force((path - fascicle) / tendon, generic)
         rates["m.fascicle_length"] = fascicle_velocity
         rates["m.fascicle_velocity"] = (force - contractile) / fs.JUNCTION_MASS
-    return Expected(rates, arms, force)
+        outputs["tendon_force"] = force
+    outputs.update({"contractile_force": contractile, "force": force})
+    if c.geometry != "prescribed":
+        for q, arm in zip(c.coordinates, arms):
+            outputs.update({f"moment_arm.{q}": arm, f"torque.{q}": arm * force})
+    return Expected(rates, arms, force, outputs)
 
 
 # -- the expected names ----------------------------------------------------------------------------
@@ -317,6 +327,9 @@ def test_every_state_derivative_is_its_definition(built):
     for name, rate in zip(model.state_names[2 * n:], rates[2 * n:]):
         assert rate == pytest.approx(want.rates.pop(name), rel=1e-9, abs=1e-9), name
     assert not want.rates, f"states missing from the model: {sorted(want.rates)}"
+    outputs = model.muscle("m", x, r)
+    for name, value in want.outputs.items():
+        assert outputs[name] == pytest.approx(value, rel=1e-9, abs=1e-12), name
     # The skeleton: M u' = f with the muscle's force switched off, plus the muscle's r F.
     without = model.parameter_vector({"m.max_isometric_force": 0.0})
     skeleton = model.forcing(x, r, parameters=without)
@@ -324,6 +337,40 @@ def test_every_state_derivative_is_its_definition(built):
     scale = max(np.abs(skeleton).max(), np.abs(want.moment_arms * want.force).max(), 1e-12)
     np.testing.assert_allclose(muscle, want.moment_arms * want.force, rtol=1e-7, atol=1e-8 * scale,
                                err_msg="M u' - f(F0 = 0) = r F")
+
+
+def test_the_initial_state_is_the_specs(built):
+    """Angles as given, at rest; activation states at their initial values (Virtual Muscle at
+    rest, its length lag at the fascicle's length); a compliant tendon in static equilibrium
+    with the fascicle at the activation the spec starts from."""
+    c, model = built.combination, built.model
+    x0 = dict(zip(model.state_names, model.initial_state))
+    want = {f"{q}.angle": angle for q, angle in zip(c.coordinates, c.initial_angles)}
+    want.update({f"{q}.speed": 0.0 for q in c.coordinates})
+    optimal, _, _ = fs.fascicle_lengths(c)
+    fascicle = fs.INITIAL_FASCICLE * optimal
+    if c.geometry == "prescribed":
+        want["m.path_length"] = reference_path_length(c)
+    if c.tendon == "compliant":
+        if c.geometry == "path":  # the fascicle length is solved for; its equilibrium is checked below
+            fascicle = x0["m.fascicle_length"]
+        want.update({"m.fascicle_length": fascicle, "m.fascicle_velocity": 0.0})
+    for name, *_ in c.fibers:
+        who = owner(c, name)
+        if c.activation == "first_order":
+            want[f"{who}.activation"] = fs.INITIAL_ACTIVATION
+        elif c.activation == "virtual_muscle":
+            want.update({f"{who}.f_int": 0.0, f"{who}.f_eff": 0.0, f"{who}.L_eff": fascicle / optimal,
+                         f"{who}.{'Y' if name == 'slow' else 'S'}": 1.0})
+    assert x0.keys() == want.keys()
+    for name, value in want.items():
+        assert x0[name] == pytest.approx(value, rel=1e-12, abs=1e-15), name
+    if c.tendon == "compliant":
+        r0 = model.input_vector({name: fs.INITIAL_ACTIVATION for name in model.inputs if name.endswith(".activation")})
+        if c.geometry == "prescribed":
+            r0[model.input_index("m.path_velocity")] = 0.0
+        balance = expected(c, model, np.array(model.initial_state), r0).rates["m.fascicle_velocity"]
+        assert abs(balance) * fs.JUNCTION_MASS < 1e-9 * fs.F0, "F_SE - F_CE at the initial state (N)"
 
 
 def test_state_jacobian_matches_central_differences(built):

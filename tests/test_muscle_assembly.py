@@ -286,3 +286,15 @@ def test_initial_state_error_is_one_line_from_the_command(tmp_path, capsys):
     assert main(["derive", str(spec)]) == 2
     error = capsys.readouterr().err
     assert error.count("\n") == 1 and error.startswith(f"nmsgen: error: {spec}: muscles[0] (m): the path ")
+
+
+def test_virtual_muscle_activation_has_no_initial_value():
+    """Found by the feature matrix's initial-state check: a Virtual Muscle activation starts at
+    rest (f_int = f_eff = 0), but an ``initial`` was accepted and used for the compliant tendon's
+    initial equilibrium, so the run started 75 N out of balance (F0 = 100 N)."""
+    from nmsgen.errors import SpecError
+
+    spec = BASE + 'properties = "IV"\ntendon_length = 0.1\njunction_mass = 0.01\nparameter_set = "human_slow"\n' \
+                  'activation = { type = "virtual_muscle", initial = 0.8 }\n'
+    with pytest.raises(SpecError, match=r"^unit\.toml: muscles\[0\] \(m\)\.activation\.initial: .*Virtual Muscle"):
+        nmsgen.parse_spec(spec, "unit.toml")
