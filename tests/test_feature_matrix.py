@@ -13,7 +13,9 @@ and compiled once, then:
       with the path kinematics typed in feature_specs: q' = u; M u' = f|_(F0=0) + r F (the
       skeleton's M and f come from the model, tested elsewhere; the muscle's moment arms r and
       force F from here); prescribed path' = the input; fascicle length' = fascicle velocity;
-      m v' = F_SE − F_CE; first-order and Virtual Muscle activation rates;
+      m v' = F_SE − F_CE; first-order and Virtual Muscle activation rates; and the muscle's
+      outputs (lengths, velocities, activations, FL, FV, forces, moment arms, torques) there;
+(i')  the initial state is the spec's, a compliant tendon in static equilibrium with it;
 (ii)  the state Jacobian (CasADi's automatic derivative) matches central finite differences at
       a state away from every kink (FL's peak, FV's V = 0, the compression element's onset, the
       activation switches);
@@ -27,6 +29,7 @@ in at least one model); ``make matrix`` runs the full product (the others are ma
 from __future__ import annotations
 
 import csv
+import itertools
 import math
 import types
 from dataclasses import dataclass
@@ -371,6 +374,8 @@ def test_the_initial_state_is_the_specs(built):
             r0[model.input_index("m.path_velocity")] = 0.0
         balance = expected(c, model, np.array(model.initial_state), r0).rates["m.fascicle_velocity"]
         assert abs(balance) * fs.JUNCTION_MASS < 1e-9 * fs.F0, "F_SE - F_CE at the initial state (N)"
+        np.testing.assert_allclose(model.tendon_equilibrium(model.initial_state, r0), model.initial_state,
+                                   rtol=1e-9, atol=1e-12)
 
 
 def test_state_jacobian_matches_central_differences(built):
@@ -392,7 +397,7 @@ def test_state_jacobian_matches_central_differences(built):
     assert not len(bad), [(model.state_names[i], model.state_names[j], automatic[i, j], numeric[i, j]) for i, j in bad]
 
 
-def test_names_agree_between_model_module_and_csv(built, tmp_path, monkeypatch):
+def test_names_agree_between_model_and_module(built):
     c, model, module = built.combination, built.model, built.module
     states = tuple(f"{q}.angle" for q in module.COORDINATES) + tuple(f"{q}.speed" for q in module.COORDINATES) \
         + tuple(module.MUSCLE_STATES)
@@ -404,12 +409,11 @@ def test_names_agree_between_model_module_and_csv(built, tmp_path, monkeypatch):
     assert ("tendon_force" in outputs) == (c.tendon == "compliant")
     function = model.functions["muscle_m"]
     assert [function.name_out(k) for k in range(function.n_out())] == [o.replace(".", "_") for o in outputs]
-    rows = _simulate_with_the_command(built, tmp_path, monkeypatch)
-    assert tuple(rows[0]) == ("time",) + model.state_names
 
 
-def test_a_short_simulation_finishes_with_finite_states(built, tmp_path, monkeypatch):
+def test_the_command_simulates_0_2_s_with_finite_states_under_the_models_names(built, tmp_path, monkeypatch):
     rows = _simulate_with_the_command(built, tmp_path, monkeypatch)
+    assert tuple(rows[0]) == ("time",) + built.model.state_names == ("time",) + expected_states(built.combination)
     values = np.array(rows[1:], dtype=float)
     assert values.shape == (21, 1 + built.model.n_states)
     np.testing.assert_allclose(values[:, 0], np.linspace(0.0, 0.2, 21), atol=1e-12)
@@ -445,15 +449,16 @@ def test_a_frozen_force_length_with_a_compliant_tendon_is_a_spec_error(combinati
 
 
 def test_the_covering_set_has_every_pair_of_options():
-    options = (fs.TENDONS, fs.ACTIVATIONS, fs.GEOMETRIES, fs.POPULATIONS, fs.PRESETS, fs.SKELETONS)
+    """Every pair of option values is in a covering model that is built, or, where no valid
+    model has it, in a covering combination that must be a SpecError."""
+    options = {"tendon": fs.TENDONS, "activation": fs.ACTIVATIONS, "geometry": fs.GEOMETRIES,
+               "populations": fs.POPULATIONS, "preset": fs.PRESETS, "skeleton": fs.SKELETONS}
     valid = [c for c in COVERING if c.invalid_by_design is None]
-    for (i, first), (j, second) in ((a, b) for a in enumerate(options) for b in enumerate(options) if a[0] < b[0]):
-        for u in first:
-            for v in second:
-                possible = [c for c in FULL if (vars(c)[_FIELDS[i]], vars(c)[_FIELDS[j]]) == (u, v)]
-                covering = valid if any(c.invalid_by_design is None for c in possible) else COVERING
-                assert any((vars(c)[_FIELDS[i]], vars(c)[_FIELDS[j]]) == (u, v) for c in covering), (u, v)
-    assert len(FULL) == 3 * 4 * 4 * 2 * 5 * 2 and len(set(FULL)) == len(FULL)
-
-
-_FIELDS = ("tendon", "activation", "geometry", "populations", "preset", "skeleton")
+    for first, second in itertools.combinations(options, 2):
+        for pair in itertools.product(options[first], options[second]):
+            def has(c):
+                return (getattr(c, first), getattr(c, second)) == pair
+            buildable = any(has(c) and c.invalid_by_design is None for c in FULL)
+            assert any(has(c) for c in (valid if buildable else COVERING)), (first, second, pair)
+    assert len(FULL) == 3 * 4 * 4 * 2 * 5 * 2 == len(set(FULL))
+    assert len(COVERING) < len(FULL) / 20
