@@ -199,13 +199,21 @@ def geometry_toml(combination: Combination) -> list[str]:
     return ["prescribed = true", f"initial_fascicle_length = {INITIAL_FASCICLE}"]
 
 
-def spec_toml(combination: Combination) -> str:
-    """The spec text of ``combination``."""
+def spec_toml(combination: Combination, switches: bool = False) -> str:
+    """The spec text of ``combination``; with ``switches``, the preset's component switches
+    are written out instead of its name."""
     optimal, maximal, tendon = fascicle_lengths(combination)
     lines = ['[[muscles]]', 'name = "m"', f"max_isometric_force = {F0!r}", f"optimal_fascicle_length = {optimal!r}",
-             f"max_fascicle_length = {maximal!r}", f'properties = "{combination.preset}"']
-    if combination.tendon != IMPLIED_TENDON[combination.preset]:
-        lines.append(f'tendon = "{combination.tendon}"')
+             f"max_fascicle_length = {maximal!r}"]
+    if switches:
+        length, velocity, passive, viscosity = PRESET_SWITCHES[combination.preset]
+        lines += [f'force_length = "{length}"', f"force_velocity = {str(velocity).lower()}",
+                  f"passive = {str(passive).lower()}", f"passive_viscosity = {str(viscosity).lower()}",
+                  f'tendon = "{combination.tendon}"']
+    else:
+        lines.append(f'properties = "{combination.preset}"')
+        if combination.tendon != IMPLIED_TENDON[combination.preset]:
+            lines.append(f'tendon = "{combination.tendon}"')
     if combination.tendon != "none":
         lines.append(f"tendon_length = {tendon!r}")
     if combination.tendon == "compliant":

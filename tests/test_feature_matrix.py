@@ -442,6 +442,22 @@ def _simulate_with_the_command(built: Built, tmp_path, monkeypatch) -> list[list
         return list(csv.reader(handle))
 
 
+@pytest.mark.parametrize("preset", fs.PRESETS)
+@pytest.mark.parametrize("tendon", fs.TENDONS)
+def test_a_preset_is_the_switches_it_stands_for(preset, tendon):
+    """The presets the matrix uses are the component switches its expected forces assume."""
+    c = Combination(tendon, "constant", "constant", 1, preset, "planar")
+    if c.invalid_by_design:
+        for switches in (False, True):
+            with pytest.raises(SpecError, match=c.invalid_by_design):
+                nmsgen.parse_spec(fs.spec_toml(c, switches), "matrix.toml")
+        return
+    named, written = (nmsgen.parse_spec(fs.spec_toml(c, switches), "matrix.toml").muscles[0] for switches in (False, True))
+    assert named == written
+    assert (named.force_length, named.force_velocity, named.passive, named.passive_viscosity) == fs.PRESET_SWITCHES[preset]
+    assert named.tendon == tendon
+
+
 @pytest.mark.parametrize("combination", _params(FULL, invalid=True))
 def test_a_frozen_force_length_with_a_compliant_tendon_is_a_spec_error(combination):
     with pytest.raises(SpecError, match=r"^matrix\.toml: muscles\[0\] \(m\)\." + combination.invalid_by_design):
