@@ -25,3 +25,12 @@ class ModelError(NmsgenError):
 
 class ToolchainError(NmsgenError):
     """An external tool (the C compiler) is missing or failed."""
+
+
+class SimulationError(NmsgenError):
+    """An integration failed or produced non-finite states: says when, which state, and why
+    that is likely (a fascicle length ≤ 0, a muscle force > 100 F0, a tiny junction mass, tolerances)."""
+
+
+class OutputError(NmsgenError):
+    """An output path cannot or may not be written (a directory, no permission, a user's file)."""

@@ -13,7 +13,12 @@ that function mapped over the batch on ``threads`` threads.
 """
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import re
+import sys
+import tempfile
 import weakref
 from dataclasses import dataclass
 from typing import Mapping, Sequence, Union
@@ -22,11 +27,23 @@ import casadi as ca
 import numpy as np
 
 from .compiled import CompiledModel
-from .errors import ModelError
+from .errors import ModelError, SimulationError
 
 Schedule = Mapping[str, Union[float, Sequence[tuple[float, float]]]]
 
 _TIME_TOLERANCE = 1e-12
+
+#: Work bounds checked before a simulation starts: stored values (runs × output times × states)
+#: and RK4 steps per run (a CasADi ``mapaccum`` stores every step's state).
+MAX_OUTPUT_VALUES = 10**7
+MAX_RK4_STEPS = 10**7
+#: CVODES steps per output interval before it gives up (CV_TOO_MUCH_WORK).
+CVODES_MAX_STEPS = 1_000_000
+#: Relative tolerances below this (≈ 5 machine epsilons) cannot be met in double precision.
+MIN_RTOL = 1e-15
+#: Diagnosis thresholds: a muscle force beyond this many F0, a state this many times its scale.
+RUNAWAY_FORCE = 100.0
+RUNAWAY_STATE = 1e6
 
 #: Simulation functions already built, per model: building CVODES or RK4 loops costs
 #: milliseconds, calling them again costs only the integration.
@@ -62,10 +79,48 @@ class Trajectory:
         return np.array([self.model.point(name, x, self.parameters)[0] for x in self.states])
 
 
+def _finite_positive(name: str, value: float) -> float:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ModelError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(number) or number <= 0:
+        raise ModelError(f"{name} must be finite and positive, got {value!r}")
+    return number
+
+
+def check_request(duration: float, output_step: float, n_states: int, runs: int = 1, method: str = "cvodes",
+                  rtol: float = 1e-10, atol: float = 1e-10, step: float = 1e-4) -> None:
+    """Refuse, before any work, a simulation request whose numbers are not finite and positive,
+    whose output would exceed :data:`MAX_OUTPUT_VALUES` values or whose RK4 loop would exceed
+    :data:`MAX_RK4_STEPS` steps, or whose tolerances cannot be met. Raises :class:`ModelError`
+    naming the argument."""
+    duration = _finite_positive("duration", duration)
+    output_step = _finite_positive("output_step", output_step)
+    if method not in ("cvodes", "rk4"):
+        raise ModelError(f"unknown integration method {method!r}; choose 'cvodes' or 'rk4'")
+    rows = duration / output_step + 1
+    if rows * n_states * runs > MAX_OUTPUT_VALUES:
+        raise ModelError(f"output_step {output_step:g} s over duration {duration:g} s gives {rows:.3g} output times "
+                         f"x {n_states} states x {runs} runs = {rows * n_states * runs:.3g} values, more than "
+                         f"{MAX_OUTPUT_VALUES:.0e}: use a larger output step or a shorter duration")
+    if method == "cvodes":
+        rtol, atol = _finite_positive("rtol", rtol), _finite_positive("atol", atol)
+        if rtol < MIN_RTOL:
+            raise ModelError(f"rtol {rtol:g} is below {MIN_RTOL:g}: double precision cannot meet it")
+        if rtol >= 1:
+            raise ModelError(f"rtol {rtol:g} must be below 1 (it is relative)")
+    else:
+        step = _finite_positive("step", step)
+        steps = math.ceil(duration / step)
+        if steps > MAX_RK4_STEPS:
+            raise ModelError(f"step {step:g} s over duration {duration:g} s gives {steps:.3g} RK4 steps, more than "
+                             f"{MAX_RK4_STEPS:.0e}: use a larger step, or method cvodes")
+
+
 def output_times(duration: float, output_step: float) -> np.ndarray:
     """0, output_step, ..., duration (duration must be a whole number of output steps)."""
-    if duration <= 0 or output_step <= 0:
-        raise ModelError(f"duration and output step must be positive, got {duration} and {output_step}")
+    duration, output_step = _finite_positive("duration", duration), _finite_positive("output_step", output_step)
     count = round(duration / output_step)
     if abs(count * output_step - duration) > 1e-9 * max(1.0, duration):
         raise ModelError(f"duration {duration} s is not a whole number of output steps of {output_step} s")
@@ -77,10 +132,16 @@ def _switch_times(model: CompiledModel, schedule: Schedule | None, duration: flo
     for name, value in (schedule or {}).items():
         model.input_index(name)
         if isinstance(value, (int, float)):
+            if not math.isfinite(value):
+                raise ModelError(f"input '{name}': value {value!r} is not finite")
             continue
         previous = -math.inf
-        for switch, _ in value:
-            if switch < previous:
+        for switch, level in value:
+            if not math.isfinite(switch) or switch < 0:
+                raise ModelError(f"input '{name}': switch time {switch!r} must be finite and ≥ 0 (s)")
+            if not math.isfinite(level):
+                raise ModelError(f"input '{name}': value {level!r} at {switch:g} s is not finite")
+            if switch <= previous:
                 raise ModelError(f"input '{name}': switch times must increase, got {switch} after {previous}")
             previous = switch
             if 0.0 < switch < duration:
@@ -137,7 +198,7 @@ def _cvodes_function(model: CompiledModel, grid: np.ndarray, breaks: set[float],
     dae = {"x": x, "u": r, "ode": xdot}
     if p is not None:
         dae["p"] = p
-    options = {"abstol": atol, "reltol": rtol, "max_num_steps": 1_000_000,
+    options = {"abstol": atol, "reltol": rtol, "max_num_steps": CVODES_MAX_STEPS,
                # Expand the right-hand side into one SX graph: no MX call overhead per evaluation, and
                # the Jacobian CVODES factorises is built in SX too (about 2x faster for muscle models).
                "expand": model.functions["forward_dynamics"].is_a("SXFunction")}
@@ -271,6 +332,7 @@ def simulate_batch(model: CompiledModel, duration: float, output_step: float, x0
     if len(sizes - {1}) > 1:
         raise ModelError(f"batch inputs have different lengths: {sorted(sizes)}")
     size = max(sizes) if sizes else 1
+    check_request(duration, output_step, model.n_states, size, method, rtol, atol, step)
     outputs = output_times(duration, output_step)
     schedules = list(inputs) if inputs is not None else [None]
     switches: set[float] = set()
@@ -288,6 +350,7 @@ def simulate_batch(model: CompiledModel, duration: float, output_step: float, x0
         states0 = np.tile(states0, (size, 1))
     if states0.shape[1] != model.n_states:
         raise ModelError(f"initial states need {model.n_states} columns, got {states0.shape[1]}")
+    _check_finite("initial state", model.state_names, states0)
     input_blocks = [_input_matrix(model, s, grid) for s in repeat(schedules)]
     if c_code and method != "rk4":
         raise ModelError("c_code needs method='rk4' (CasADi cannot generate C for CVODES)")
@@ -313,9 +376,203 @@ def simulate_batch(model: CompiledModel, duration: float, output_step: float, x0
             model.parameter_vector(item) if item is None or isinstance(item, Mapping) else np.asarray(item, float)
             for item in items
         ])
+        _check_finite("parameter", model.parameters, parameter_matrix)
         arguments.append(parameter_matrix.T)
     elif parameters is not None:
         raise ModelError("this build folded its parameters; compile without folding to vary them")
-    result = np.array(mapped(*arguments))
-    states = result.reshape(model.n_states, size, len(grid)).transpose(1, 2, 0)[:, columns, :]
-    return BatchTrajectory(model, outputs, states, parameter_matrix)
+    failure = _Failure(model, grid, breaks, np.hstack(input_blocks), parameter_matrix, states0, method, rtol, atol, step)
+    with _captured_stderr() as captured:
+        try:
+            result = np.array(mapped(*arguments))
+        except RuntimeError as error:
+            raise failure.diagnose(str(error) + "\n" + captured.text()) from None
+        captured.replay()
+    full = result.reshape(model.n_states, size, len(grid)).transpose(1, 2, 0)
+    if not np.all(np.isfinite(full)):
+        raise failure.non_finite(full)
+    return BatchTrajectory(model, outputs, full[:, columns, :], parameter_matrix)
+
+
+def _check_finite(what: str, names: Sequence[str], rows: np.ndarray) -> None:
+    """Refuse NaN or infinite values in rows of ``what`` (named by ``names``)."""
+    bad = np.argwhere(~np.isfinite(rows))
+    if len(bad):
+        run, column = bad[0]
+        where = f" (run {run})" if rows.shape[0] > 1 else ""
+        raise ModelError(f"{what} {names[column]} is {rows[run, column]}{where}: it must be finite")
+
+
+class _Captured:
+    """The C-level standard error written during a ``with _captured_stderr()`` block."""
+
+    def __init__(self, stream) -> None:
+        self._stream = stream
+
+    def text(self) -> str:
+        self._stream.seek(0)
+        return self._stream.read().decode("utf-8", "replace")
+
+    def replay(self) -> None:
+        """Pass what was captured on to the real standard error (a successful run's warnings)."""
+        text = self.text()
+        if text:
+            sys.stderr.write(text)
+
+
+@contextlib.contextmanager
+def _captured_stderr():
+    """Redirect file descriptor 2 (where CasADi and SUNDIALS print from C++) into a temporary
+    file for the block, so that a failure can be read and replaced by one error."""
+    with tempfile.TemporaryFile() as stream:
+        sys.stderr.flush()
+        try:
+            saved = os.dup(2)
+        except OSError:  # no standard error to redirect
+            yield _Captured(stream)
+            return
+        os.dup2(stream.fileno(), 2)
+        try:
+            yield _Captured(stream)
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+
+
+_CVODES_CAUSES = {
+    "CV_CONV_FAILURE": "the corrector did not converge (the dynamics became singular or non-smooth)",
+    "CV_ERR_FAILURE": "the error test failed repeatedly at the smallest step",
+    "CV_TOO_MUCH_WORK": f"more than {CVODES_MAX_STEPS:,} steps in one output interval (very stiff or runaway dynamics)",
+    "CV_TOO_MUCH_ACC": "the tolerances cannot be met in double precision",
+    "CV_FIRST_RHSFUNC_ERR": "the dynamics are not finite at the initial state",
+    "CV_RHSFUNC_FAIL": "the dynamics became non-finite",
+    "CV_REPTD_RHSFUNC_ERR": "the dynamics became non-finite repeatedly",
+    "CV_UNREC_RHSFUNC_ERR": "the dynamics became non-finite",
+    "CV_ILL_INPUT": "an invalid integrator input (a tolerance or a state of 0 weight)",
+    "CV_LSETUP_FAIL": "the linear solver setup failed (a singular or non-finite Jacobian)",
+    "CV_LSOLVE_FAIL": "the linear solver failed (a singular or non-finite Jacobian)",
+}
+
+
+@dataclass(frozen=True)
+class _Failure:
+    """What a failed simulation needs for its diagnosis: the request, re-run up to the failure."""
+
+    model: CompiledModel
+    grid: np.ndarray
+    breaks: set[float]
+    inputs: np.ndarray          # (n_inputs, runs × intervals)
+    parameters: np.ndarray | None
+    states0: np.ndarray
+    method: str
+    rtol: float
+    atol: float
+    step: float
+
+    def diagnose(self, message: str) -> SimulationError:
+        """A :class:`SimulationError` for a CVODES failure whose CasADi message (and captured C
+        output) is ``message``: the status, the time reached, the state there and its likely cause."""
+        status = re.search(r"CV_[A-Z_]+", message)
+        status = status.group(0) if status else "an integrator error"
+        reached = re.search(r"t = ([-+0-9.eE]+)", message)
+        time = 0.0 if status == "CV_FIRST_RHSFUNC_ERR" else float(reached.group(1)) if reached else None
+        run, last = self._last_good_state(time)
+        text = f"the integration (CVODES) failed: {status}, {_CVODES_CAUSES.get(status, 'see the CVODES documentation')}"
+        if time is not None:
+            text += f", at t = {time:.6g} s"
+        if self.states0.shape[0] > 1:
+            text += f" (run {run})"
+        text += self._describe(run, last, message)
+        if status in ("CV_TOO_MUCH_ACC", "CV_ILL_INPUT") or self.rtol < 1e-13:
+            text += f"; the tolerances (rtol {self.rtol:g}, atol {self.atol:g}) may be too tight"
+        return SimulationError(text)
+
+    def non_finite(self, full: np.ndarray) -> SimulationError:
+        """A :class:`SimulationError` for states (runs × grid × states) that became NaN or infinite."""
+        run, k, column = np.argwhere(~np.isfinite(full))[0]
+        text = (f"the integration ({self.method.upper()}) produced non-finite states: {self.model.state_names[column]} is "
+                f"{full[run, k, column]} at t = {self.grid[k]:.6g} s")
+        if full.shape[0] > 1:
+            text += f" (run {run})"
+        if self.method == "rk4":
+            text += f"; RK4 step {self.step:g} s may be too large for these dynamics (try method cvodes)"
+        if k > 0:
+            text += self._describe(run, (float(self.grid[k - 1]), full[run, k - 1]), "")
+        return SimulationError(text)
+
+    def _last_good_state(self, time: float | None) -> tuple[int, tuple[float, np.ndarray] | None]:
+        """The failing run and its state at the last grid time before ``time`` (re-integrated;
+        ``None`` when that fails too or the failure is at the start)."""
+        intervals = len(self.grid) - 1
+        for run in range(self.states0.shape[0]):
+            inputs = self.inputs[:, run * intervals:(run + 1) * intervals]
+            extra = [self.parameters[run]] if self.parameters is not None else []
+            stop = len(self.grid) if time is None else int(np.searchsorted(self.grid, time, side="left"))
+            if stop < 2:
+                return run, (0.0, self.states0[run])
+            grid = self.grid[:stop]
+            try:
+                with _captured_stderr():
+                    function = simulation_function(self.model, grid, self.breaks & set(grid.tolist()), self.method,
+                                                   self.rtol, self.atol, self.step)
+                    states = np.array(function(self.states0[run], inputs[:, :stop - 1], *extra))
+            except RuntimeError:
+                if time is not None:
+                    return run, None
+                continue
+            if time is not None:
+                return run, (float(grid[-1]), states[:, -1])
+        return 0, None
+
+    def _describe(self, run: int, last: tuple[float, np.ndarray] | None, message: str) -> str:
+        """The first non-finite or runaway state and the likely causes at ``last = (time, state)``."""
+        model = self.model
+        text = ""
+        rows = re.findall(r"Inf detected for output ode, at \(row (\d+)|NaN detected for output ode, at \(row (\d+)", message)
+        if rows:
+            index = int(next(r for r in rows[0] if r))
+            if index < model.n_states:
+                text += f"; d({model.state_names[index]})/dt became non-finite"
+        if last is None:
+            return text
+        time, state = last
+        scale = np.maximum(1.0, np.abs(self.states0[run]))
+        runaway = [model.state_names[i] for i in np.nonzero(np.abs(state) > RUNAWAY_STATE * scale)[0]]
+        if runaway:
+            text += f"; {runaway[0]} ran away ({state[model.state_names.index(runaway[0])]:.3g} at {time:.6g} s)"
+        parameters = self.parameters[run] if self.parameters is not None else None
+        causes = _likely_causes(model, state, parameters)
+        if causes:
+            text += f"; at t = {time:.6g} s: " + ", ".join(causes)
+        return text
+
+
+def _parameter(model: CompiledModel, values: np.ndarray | None, name: str) -> float | None:
+    if name not in model.parameters:
+        return None
+    source = values if values is not None else model.folded_parameters
+    return float(source[model.parameters.index(name)]) if source is not None else None
+
+
+def _likely_causes(model: CompiledModel, state: np.ndarray, parameters: np.ndarray | None) -> list[str]:
+    """Non-physical muscle states at ``state``: a fascicle or path length ≤ 0, a force beyond
+    :data:`RUNAWAY_FORCE` F0, a junction mass ≤ 0 (or tiny)."""
+    causes = []
+    if not np.all(np.isfinite(state)):
+        return causes
+    r = np.zeros(len(model.inputs))
+    for muscle in model.muscles:
+        mass = _parameter(model, parameters, f"{muscle}.junction_mass")
+        if mass is not None and mass <= 1e-9:
+            causes.append(f"{muscle} has a junction mass of {mass:g} kg (must be well above 0)")
+        with _captured_stderr():
+            try:
+                values = model.muscle(muscle, state, r, parameters)
+            except RuntimeError:
+                continue
+        for length in ("fascicle_length", "path_length"):
+            if length in values and values[length] <= 0:
+                causes.append(f"{muscle} {length.replace('_', ' ')} {values[length]:.4g} m ≤ 0")
+        force, f0 = values.get("force"), _parameter(model, parameters, f"{muscle}.max_isometric_force")
+        if force is not None and f0 and abs(force) > RUNAWAY_FORCE * f0:
+            causes.append(f"{muscle} force {force:.4g} N > {RUNAWAY_FORCE:g} F0")
+    return causes
