@@ -3,6 +3,9 @@ from __future__ import annotations
 
 import argparse
 import csv
+import difflib
+import io
+import math
 import sys
 import time
 from pathlib import Path
@@ -10,7 +13,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import NmsgenError
+from .errors import ModelError, NmsgenError
 
 
 def _derive(args: argparse.Namespace) -> None:
@@ -34,9 +37,11 @@ def _derive(args: argparse.Namespace) -> None:
 
 def _generate(args: argparse.Namespace) -> None:
     from .codegen import write_module
+    from .output_files import check_directory_target
     from .symbolic_model import load
 
-    path = write_module(load(args.spec), args.output)
+    check_directory_target(args.output, "-o", whole_run=False)
+    path = write_module(load(args.spec), args.output, force=args.force)
     print(path)
 
 
@@ -49,9 +54,28 @@ def _assignment(text: str) -> tuple[str, str]:
 
 def _number(name: str, text: str) -> float:
     try:
-        return float(text)
+        number = float(text)
     except ValueError:
-        raise NmsgenError(f"{name}: '{text}' is not a number") from None
+        raise NmsgenError(f"{name}: {text!r} is not a number") from None
+    if not math.isfinite(number):
+        raise NmsgenError(f"{name}: {text!r} is not a finite number")
+    return number
+
+
+def _suggest(name: str, candidates, kind: str) -> str:
+    """`` (did you mean 'a' or 'b'?)`` for the closest of ``candidates``, or how many there are."""
+    close = difflib.get_close_matches(name, list(candidates), n=3, cutoff=0.6)
+    if close:
+        return " (did you mean " + " or ".join(repr(c) for c in close) + "?)"
+    return f" (the model has {len(candidates)} {kind}; `nmsgen derive SPEC` lists them)"
+
+
+def _unique(option: str, assignments: list[tuple[str, str]]) -> None:
+    seen = set()
+    for name, _ in assignments:
+        if name in seen:
+            raise NmsgenError(f"{option} {name}: given twice; give each name once")
+        seen.add(name)
 
 
 def _schedule(name: str, text: str):
@@ -67,62 +91,113 @@ def _schedule(name: str, text: str):
     return pairs
 
 
+def _positive_option(option: str, value: float) -> None:
+    if not math.isfinite(value) or value <= 0:
+        raise NmsgenError(f"{option}: {value!r} must be a finite positive number")
+
+
+def _check_simulate_options(args: argparse.Namespace) -> None:
+    """The numeric options, before anything is derived (the simulation checks sizes again)."""
+    from .simulate import MAX_OUTPUT_VALUES, MAX_RK4_STEPS, MIN_RTOL
+
+    for option, value in (("--duration", args.duration), ("--output-step", args.output_step),
+                          ("--rtol", args.rtol), ("--atol", args.atol), ("--step", args.step)):
+        _positive_option(option, value)
+    rows = args.duration / args.output_step + 1
+    if rows > MAX_OUTPUT_VALUES:
+        raise NmsgenError(f"--output-step {args.output_step:g}: {rows:.3g} output rows over --duration "
+                          f"{args.duration:g} s, more than {MAX_OUTPUT_VALUES:.0e}; use a larger output step")
+    if args.method == "rk4" and args.duration / args.step > MAX_RK4_STEPS:
+        raise NmsgenError(f"--step {args.step:g}: {args.duration / args.step:.3g} RK4 steps over --duration "
+                          f"{args.duration:g} s, more than {MAX_RK4_STEPS:.0e}; use a larger step or --method cvodes")
+    if args.rtol < MIN_RTOL or args.rtol >= 1:
+        raise NmsgenError(f"--rtol {args.rtol:g}: must lie in [{MIN_RTOL:g}, 1) (double precision, relative)")
+
+
+def _inputs(compiled, texts: list[str]) -> dict:
+    """--input NAME=VALUE|T0:V0,...: checked names, finite values, increasing times ≥ 0, each name once."""
+    assignments = [_assignment(text) for text in texts]
+    _unique("--input", assignments)
+    inputs = {}
+    for name, value in assignments:
+        if name not in compiled.inputs:
+            raise NmsgenError(f"--input {name}: model '{compiled.name}' has no input '{name}'"
+                              + _suggest(name, compiled.inputs, "inputs"))
+        schedule = _schedule(f"--input {name}", value)
+        if isinstance(schedule, list):
+            times = [t for t, _ in schedule]
+            if any(t < 0 for t in times):
+                raise NmsgenError(f"--input {name}: switch times must be ≥ 0 s, got {min(times):g}")
+            if any(b <= a for a, b in zip(times, times[1:])):
+                raise NmsgenError(f"--input {name}: switch times must increase, got {', '.join(f'{t:g}' for t in times)}")
+        inputs[name] = schedule
+    return inputs
+
+
 def _simulate(args: argparse.Namespace) -> None:
-    from .simulate import simulate
+    from .output_files import check_file_target, write_file
+    from .simulate import simulate, trajectory_warnings
     from .spec import load_spec
     from .symbolic_model import derive
 
+    _check_simulate_options(args)
+    output = check_file_target(args.output, "-o", args.force)
     spec = load_spec(args.spec)
     transform, _ = _knockout(args)
-    compiled = derive(transform(spec) if transform else spec).compile()
+    spec = transform(spec) if transform else spec
+    compiled = derive(spec).compile()
     start, parameters = _state_and_parameters(compiled, args.set)
+    inputs = _inputs(compiled, args.input)
     try:
-        compiled.parameter_vector(parameters)
-    except NmsgenError as error:
-        raise NmsgenError(f"--set: {error}") from None
-    inputs = {}
-    for text in args.input:
-        name, value = _assignment(text)
-        try:
-            compiled.input_index(name)
-        except NmsgenError as error:
-            raise NmsgenError(f"--input {text}: {error}") from None
-        inputs[name] = _schedule(name, value)
-    trajectory = simulate(
-        compiled, args.duration, args.output_step, x0=start,
-        inputs=inputs, parameters=parameters, method=args.method,
-        rtol=args.rtol, atol=args.atol, step=args.step,
-    )
+        trajectory = simulate(
+            compiled, args.duration, args.output_step, x0=start,
+            inputs=inputs, parameters=parameters, method=args.method,
+            rtol=args.rtol, atol=args.atol, step=args.step,
+        )
+    except ModelError as error:
+        raise NmsgenError(f"simulate: {error}") from None
+    unlimited = [c.name for joint in spec.joints if joint.limit is None for c in joint.coordinates]
+    for line in trajectory_warnings(trajectory, inputs, unlimited):
+        print(f"nmsgen: warning: {line}", file=sys.stderr)
     paths = {name: trajectory.point_path(name) for name in compiled.points}
     header = ["time"] + list(compiled.state_names)
     for name in compiled.points:
         header += [f"{name}.{axis}" for axis in "xyz"[:paths[name].shape[1]]]
-    output = Path(args.output)
-    output.parent.mkdir(parents=True, exist_ok=True)
-    with output.open("w", newline="", encoding="utf-8") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(header)
-        for k, t in enumerate(trajectory.time):
-            row = [t] + list(trajectory.states[k])
-            for name in compiled.points:
-                row += list(paths[name][k])
-            writer.writerow([f"{v:.12g}" for v in row])
+    text = io.StringIO(newline="")
+    writer = csv.writer(text)
+    writer.writerow(header)
+    for k, t in enumerate(trajectory.time):
+        row = [t] + list(trajectory.states[k])
+        for name in compiled.points:
+            row += list(paths[name][k])
+        writer.writerow([f"{v:.12g}" for v in row])
+    write_file(output, text.getvalue(), "-o", args.force)
     print(f"wrote {len(trajectory.time)} rows to {output}")
 
 
 def _state_and_parameters(compiled, assignments: list[str]):
-    """--set NAME=VALUE: a parameter, or an initial joint angle/speed (``joint.angle``, ``joint.speed``)."""
+    """--set NAME=VALUE: a parameter, or an initial joint angle/speed (``joint.angle``, ``joint.speed``);
+    returns the initial state and the parameter overrides, checked (each name once, finite, known)."""
     parameters, angles, speeds = {}, {}, {}
-    for text in assignments:
-        name, value = _assignment(text)
-        number = _number(name, value)
+    pairs = [_assignment(text) for text in assignments]
+    _unique("--set", pairs)
+    for name, value in pairs:
+        number = _number(f"--set {name}", value)
         owner, _, quantity = name.rpartition(".")
         if owner in compiled.coordinates and quantity == "angle":
             angles[owner] = number
         elif owner in compiled.coordinates and quantity == "speed":
             speeds[owner] = number
-        else:
+        elif name in compiled.parameters:
             parameters[name] = number
+        else:
+            names = list(compiled.parameters) + [f"{c}.{q}" for c in compiled.coordinates for q in ("angle", "speed")]
+            raise NmsgenError(f"--set {name}: model '{compiled.name}' has no parameter '{name}' nor such an "
+                              f"initial angle or speed" + _suggest(name, names, "parameters and initial angles/speeds"))
+    try:
+        compiled.parameter_vector(parameters)
+    except NmsgenError as error:
+        raise NmsgenError(f"--set: {error}") from None
     return compiled.state_vector(angles, speeds), parameters
 
 
@@ -131,6 +206,9 @@ def _induced(args: argparse.Namespace) -> None:
     from .symbolic_model import load
 
     compiled = load(args.spec).compile()
+    stem = f"{compiled.name}_induced_accelerations"
+    if args.output:
+        _check_figure_targets(args.output, stem, args.force)
     state, overrides = _state_and_parameters(compiled, args.set)
     parameters = compiled.parameter_vector(overrides)
     state = compiled.tendon_equilibrium(state, parameters=parameters) if compiled.equilibrium_states else state
@@ -143,6 +221,7 @@ def _induced(args: argparse.Namespace) -> None:
     for muscle, values in result.unit_muscles.items():
         print(f"{'per N of ' + muscle:<{width}}" + "".join(f"{v:14.4g}" for v in values))
     if args.output:
+        from .output_files import staged_files
         from .studies.figures import pyplot, save
 
         plt = pyplot()
@@ -156,26 +235,45 @@ def _induced(args: argparse.Namespace) -> None:
         axis.set_ylabel("induced joint acceleration (rad/s²)")
         axis.axhline(0, color="k", lw=0.8)
         axis.legend(fontsize=8)
-        directory = Path(args.output)
-        directory.mkdir(parents=True, exist_ok=True)
-        print(save(fig, directory, f"{compiled.name}_induced_accelerations"))
+        with staged_files(args.output, "-o", args.force) as directory:
+            saved = save(fig, directory, stem)
+        print(Path(args.output) / saved.name)
+
+
+#: Most angles ``moment-arms --points`` sweeps.
+MAX_SWEEP_POINTS = 100_000
 
 
 def _moment_arms(args: argparse.Namespace) -> None:
     from .studies.moment_arms import figure_sweep, sweep
     from .symbolic_model import load
 
+    if not 2 <= args.points <= MAX_SWEEP_POINTS:
+        raise NmsgenError(f"--points {args.points}: must be between 2 and {MAX_SWEEP_POINTS}")
     compiled = load(args.spec).compile()
+    stem = f"{compiled.name}_{args.muscle}_{args.joint}_moment_arms"
+    if args.output:
+        _check_figure_targets(args.output, stem, args.force)
     result = sweep(compiled, args.muscle, args.joint, args.points)
     print(f"moment arms (mm) of {args.muscle} as {args.joint} varies (other coordinates at their initial angles):")
     print(f"{args.joint + ' (deg)':>16}" + "".join(f"{'about ' + c:>18}" for c in result.moment_arms))
     for k, angle in enumerate(result.angles):
         print(f"{np.degrees(angle):16.2f}" + "".join(f"{1e3 * arms[k]:18.3f}" for arms in result.moment_arms.values()))
     if args.output:
-        directory = Path(args.output)
-        directory.mkdir(parents=True, exist_ok=True)
-        print(figure_sweep(result, directory, f"{compiled.name}_{args.muscle}_{args.joint}_moment_arms",
-                           f"{args.muscle}: moment arms vs {args.joint}"))
+        from .output_files import staged_files
+
+        with staged_files(args.output, "-o", args.force) as directory:
+            saved = figure_sweep(result, directory, stem, f"{args.muscle}: moment arms vs {args.joint}")
+        print(Path(args.output) / saved.name)
+
+
+def _check_figure_targets(directory: str, stem: str, force: bool) -> None:
+    """Before any work: nmsgen may write ``<stem>.png`` and ``<stem>.svg`` into ``directory``."""
+    from .output_files import check_directory_target, check_file_target
+
+    check_directory_target(directory, "-o", whole_run=False)
+    for suffix in ("png", "svg"):
+        check_file_target(Path(directory) / f"{stem}.{suffix}", "-o", force)
 
 
 def _knockout(args: argparse.Namespace):
@@ -205,33 +303,60 @@ def _add_knockout_options(command: argparse.ArgumentParser) -> None:
     command.add_argument("--remove-muscle", action="append", default=[], metavar="NAME", help="remove a muscle")
 
 
-def _reproduce(args: argparse.Namespace) -> None:
-    start = time.perf_counter()
-    if args.study == "zajac-gordon":
+def _study(name: str):
+    """The ``reproduce(directory[, transform, description])`` function of study ``name``."""
+    if name == "zajac-gordon":
         from .studies.zajac_gordon import reproduce
-
-        report = reproduce(args.output)
-    elif args.study == "preflex":
+    elif name == "preflex":
         from .studies.preflex_output import reproduce
-
-        transform, description = _knockout(args)
-        report = reproduce(args.output, transform, description)
-    elif args.study == "moment-arms":
+    elif name == "moment-arms":
         from .studies.moment_arms import reproduce
-
-        report = reproduce(args.output)
-    elif args.study == "muscle":
+    elif name == "muscle":
         from .studies.muscle import reproduce
-
-        report = reproduce(args.output)
     else:  # argparse restricts the choices
-        raise NmsgenError(f"unknown study '{args.study}'")
-    print(report.read_text(encoding="utf-8"))
+        raise NmsgenError(f"unknown study '{name}'")
+    return reproduce
+
+
+#: The studies that run with and without a knockout.
+KNOCKOUT_STUDIES = ("preflex",)
+
+
+def _add_force_option(command: argparse.ArgumentParser) -> None:
+    command.add_argument("--force", action="store_true",
+                         help="overwrite outputs nmsgen did not write (or that were edited since)")
+
+
+def _reproduce(args: argparse.Namespace) -> None:
+    from .output_files import check_directory_target, staged_run
+
+    start = time.perf_counter()
+    knockout = args.knockout or args.knockout_muscles or args.remove_muscle
+    if knockout and args.study not in KNOCKOUT_STUDIES:
+        option = "--knockout" if args.knockout else "--knockout-muscles" if args.knockout_muscles else "--remove-muscle"
+        raise NmsgenError(f"{option}: the study '{args.study}' does not take knockouts "
+                          f"(only {', '.join(KNOCKOUT_STUDIES)} and simulate do)")
+    transform, description = _knockout(args)
+    check_directory_target(args.output, "-o", whole_run=True, force=args.force)
+    reproduce = _study(args.study)
+    with staged_run(args.output, "-o", args.force) as staging:
+        report = reproduce(staging, transform, description) if transform else reproduce(staging)
+        relative = Path(report).relative_to(staging)
+        text = Path(report).read_text(encoding="utf-8")
+    report = Path(args.output) / relative
+    print(text)
     print(f"wrote {report} ({time.perf_counter() - start:.1f} s)")
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with usage errors as one line, ``nmsgen: error: ...`` (exit code 2)."""
+
+    def error(self, message: str):
+        self.exit(2, f"nmsgen: error: {self.prog}: {message} (see {self.prog} --help)\n")
+
+
 def parser() -> argparse.ArgumentParser:
-    main = argparse.ArgumentParser(prog="nmsgen", description=__doc__)
+    main = _Parser(prog="nmsgen", description=__doc__)
     commands = main.add_subparsers(dest="command", required=True)
 
     derive = commands.add_parser("derive", help="print the derived equations of a spec")
@@ -242,6 +367,7 @@ def parser() -> argparse.ArgumentParser:
     generate = commands.add_parser("generate", help="write the generated module of a spec")
     generate.add_argument("spec")
     generate.add_argument("-o", "--output", default=".", help="directory (default: current)")
+    _add_force_option(generate)
     generate.set_defaults(run=_generate)
 
     simulate = commands.add_parser("simulate", help="simulate a spec and write a CSV")
@@ -259,6 +385,7 @@ def parser() -> argparse.ArgumentParser:
     simulate.add_argument("--atol", type=float, default=1e-10)
     simulate.add_argument("--step", type=float, default=1e-4, help="rk4 step (s)")
     simulate.add_argument("-o", "--output", required=True, help="CSV file")
+    _add_force_option(simulate)
     _add_knockout_options(simulate)
     simulate.set_defaults(run=_simulate)
 
@@ -268,6 +395,7 @@ def parser() -> argparse.ArgumentParser:
     induced.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                          help="a parameter or the state's joint angle/speed (knee.angle=0.3)")
     induced.add_argument("-o", "--output", help="directory for a figure (PNG, SVG)")
+    _add_force_option(induced)
     induced.set_defaults(run=_induced)
 
     arms = commands.add_parser("moment-arms", help="a muscle's moment arms about every axis it crosses, swept over a joint")
@@ -276,11 +404,14 @@ def parser() -> argparse.ArgumentParser:
     arms.add_argument("--joint", required=True, help="the joint coordinate to sweep over its range of motion")
     arms.add_argument("--points", type=int, default=19)
     arms.add_argument("-o", "--output", help="directory for a figure (PNG, SVG)")
+    _add_force_option(arms)
     arms.set_defaults(run=_moment_arms)
 
     reproduce = commands.add_parser("reproduce", help="reproduce one of the chapter's studies")
     reproduce.add_argument("study", choices=("preflex", "zajac-gordon", "muscle", "moment-arms"))
-    reproduce.add_argument("-o", "--output", default="out", help="directory (default: out)")
+    reproduce.add_argument("-o", "--output", default="out",
+                           help="directory (default: out); replaces an older run there, not other files")
+    _add_force_option(reproduce)
     _add_knockout_options(reproduce)
     reproduce.set_defaults(run=_reproduce)
     return main

@@ -210,10 +210,11 @@ def generate_module(model: SymbolicModel) -> str:
     )
 
 
-def write_module(model: SymbolicModel, directory: str | Path) -> Path:
-    """Write ``<directory>/<model name>.py`` and return its path."""
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    path = directory / f"{model.name}.py"
-    path.write_text(generate_module(model), encoding="utf-8")
-    return path
+def write_module(model: SymbolicModel, directory: str | Path, force: bool = False) -> Path:
+    """Write ``<directory>/<model name>.py`` atomically and return its path. An existing file is
+    replaced only if nmsgen wrote it and it was not edited since (its manifest digest), or with
+    ``force``; otherwise :class:`~nmsgen.errors.OutputError`."""
+    from .output_files import check_file_target, write_file
+
+    path = check_file_target(Path(directory) / f"{model.name}.py", "-o", force)
+    return write_file(path, generate_module(model), "-o", force)

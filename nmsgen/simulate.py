@@ -576,3 +576,48 @@ def _likely_causes(model: CompiledModel, state: np.ndarray, parameters: np.ndarr
         if force is not None and f0 and abs(force) > RUNAWAY_FORCE * f0:
             causes.append(f"{muscle} force {force:.4g} N > {RUNAWAY_FORCE:g} F0")
     return causes
+
+
+def trajectory_warnings(trajectory: Trajectory, inputs: Schedule | None = None,
+                        unlimited: Sequence[str] | None = None) -> list[str]:
+    """One line per non-physical result of a finished run: each muscle whose fascicle or path
+    length reaches ≤ 0 (first time and value, m), and each coordinate in ``unlimited`` (default:
+    all with a range) that leaves its range of motion (first time and angle, deg)."""
+    model, time, states = trajectory.model, trajectory.time, trajectory.states
+    lines = []
+    for index, name in enumerate(model.coordinates):
+        bounds = model.joint_ranges[index]
+        if bounds is None or (unlimited is not None and name not in unlimited):
+            continue
+        outside = np.nonzero((states[:, index] < bounds[0] - 1e-9) | (states[:, index] > bounds[1] + 1e-9))[0]
+        if len(outside):
+            k = outside[0]
+            lines.append(f"{name} leaves its range of motion [{math.degrees(bounds[0]):g}, {math.degrees(bounds[1]):g}] deg "
+                         f"at t = {time[k]:.6g} s ({math.degrees(states[k, index]):.4g} deg); it has no limit torque")
+    if not model.muscles:
+        return lines
+    r = np.column_stack([model.input_vector(_inputs_at(inputs, t)) for t in time])
+    extra = [np.tile(np.asarray(trajectory.parameters)[:, None], (1, len(time)))] if model.takes_parameters else []
+    for muscle, names in model.muscles.items():
+        values = model.functions[f"muscle_{muscle}"].map(len(time))(states.T, r, *extra)
+        for length in ("fascicle_length", "path_length"):
+            if length not in names:
+                continue
+            series = np.asarray(values[names.index(length)]).ravel()
+            bad = np.nonzero(series <= 0)[0]
+            if len(bad):
+                k = bad[0]
+                lines.append(f"{muscle} {length.replace('_', ' ')} is {series[k]:.4g} m (≤ 0, not physical) at "
+                             f"t = {time[k]:.6g} s")
+    return lines
+
+
+def _inputs_at(schedule: Schedule | None, t: float) -> dict[str, float]:
+    """The scheduled input values in force at time ``t`` (from each switch time on)."""
+    values = {}
+    for name, value in (schedule or {}).items():
+        if isinstance(value, (int, float)):
+            values[name] = float(value)
+        else:
+            values[name] = next((float(v) for s, v in reversed(list(value)) if s <= t + _TIME_TOLERANCE), 0.0)
+    return values
