@@ -14,6 +14,7 @@ that function mapped over the batch on ``threads`` threads.
 from __future__ import annotations
 
 import contextlib
+import io
 import math
 import os
 import re
@@ -381,12 +382,16 @@ def simulate_batch(model: CompiledModel, duration: float, output_step: float, x0
     elif parameters is not None:
         raise ModelError("this build folded its parameters; compile without folding to vary them")
     failure = _Failure(model, grid, breaks, np.hstack(input_blocks), parameter_matrix, states0, method, rtol, atol, step)
-    with _captured_stderr() as captured:
+    with _captured_output() as captured:
         try:
             result = np.array(mapped(*arguments))
         except RuntimeError as error:
-            raise failure.diagnose(str(error) + "\n" + captured.text()) from None
-        captured.replay()
+            failed = str(error) + "\n" + captured.text()
+        else:
+            failed = None
+    if failed is not None:
+        raise failure.diagnose(failed)
+    captured.replay()
     full = result.reshape(model.n_states, size, len(grid)).transpose(1, 2, 0)
     if not np.all(np.isfinite(full)):
         raise failure.non_finite(full)
@@ -403,45 +408,54 @@ def _check_finite(what: str, names: Sequence[str], rows: np.ndarray) -> None:
 
 
 class _Captured:
-    """The C-level standard error written during a ``with _captured_stderr()`` block."""
+    """What CasADi and SUNDIALS printed during a ``with _captured_output()`` block: through
+    Python's ``sys.stdout``/``sys.stderr`` (CasADi's messages) and to file descriptor 2 (C code);
+    complete when the block has ended."""
 
-    def __init__(self, stream) -> None:
-        self._stream = stream
+    def __init__(self) -> None:
+        self.out, self.err = io.StringIO(), io.StringIO()
+        self.descriptor = ""
 
     def text(self) -> str:
-        self._stream.seek(0)
-        return self._stream.read().decode("utf-8", "replace")
+        return self.out.getvalue() + self.err.getvalue() + self.descriptor
 
     def replay(self) -> None:
-        """Pass what was captured on to the real standard error (a successful run's warnings)."""
-        text = self.text()
-        if text:
-            sys.stderr.write(text)
+        """Pass what was captured on (a successful run's warnings)."""
+        sys.stdout.write(self.out.getvalue())
+        sys.stderr.write(self.err.getvalue() + self.descriptor)
 
 
 @contextlib.contextmanager
-def _captured_stderr():
-    """Redirect file descriptor 2 (where CasADi and SUNDIALS print from C++) into a temporary
-    file for the block, so that a failure can be read and replaced by one error."""
+def _captured_output():
+    """Capture CasADi's and SUNDIALS' printing for the block (see :class:`_Captured`), so that a
+    failure can be read and replaced by one error; call ``replay()`` after the block to keep it."""
+    captured = _Captured()
     with tempfile.TemporaryFile() as stream:
-        sys.stderr.flush()
+        saved_streams = sys.stdout, sys.stderr
+        for handle in saved_streams:
+            handle.flush()
         try:
             saved = os.dup(2)
         except OSError:  # no standard error to redirect
-            yield _Captured(stream)
-            return
-        os.dup2(stream.fileno(), 2)
+            saved = None
+        if saved is not None:
+            os.dup2(stream.fileno(), 2)
+        sys.stdout, sys.stderr = captured.out, captured.err
         try:
-            yield _Captured(stream)
+            yield captured
         finally:
-            os.dup2(saved, 2)
-            os.close(saved)
+            sys.stdout, sys.stderr = saved_streams
+            if saved is not None:
+                os.dup2(saved, 2)
+                os.close(saved)
+            stream.seek(0)
+            captured.descriptor = stream.read().decode("utf-8", "replace")
 
 
 _CVODES_CAUSES = {
     "CV_CONV_FAILURE": "the corrector did not converge (the dynamics became singular or non-smooth)",
     "CV_ERR_FAILURE": "the error test failed repeatedly at the smallest step",
-    "CV_TOO_MUCH_WORK": f"more than {CVODES_MAX_STEPS:,} steps in one output interval (very stiff or runaway dynamics)",
+    "CV_TOO_MUCH_WORK": "too many steps in one output interval (very stiff or runaway dynamics)",
     "CV_TOO_MUCH_ACC": "the tolerances cannot be met in double precision",
     "CV_FIRST_RHSFUNC_ERR": "the dynamics are not finite at the initial state",
     "CV_RHSFUNC_FAIL": "the dynamics became non-finite",
@@ -511,7 +525,7 @@ class _Failure:
                 return run, (0.0, self.states0[run])
             grid = self.grid[:stop]
             try:
-                with _captured_stderr():
+                with _captured_output():
                     function = simulation_function(self.model, grid, self.breaks & set(grid.tolist()), self.method,
                                                    self.rtol, self.atol, self.step)
                     states = np.array(function(self.states0[run], inputs[:, :stop - 1], *extra))
@@ -564,7 +578,7 @@ def _likely_causes(model: CompiledModel, state: np.ndarray, parameters: np.ndarr
         mass = _parameter(model, parameters, f"{muscle}.junction_mass")
         if mass is not None and mass <= 1e-9:
             causes.append(f"{muscle} has a junction mass of {mass:g} kg (must be well above 0)")
-        with _captured_stderr():
+        with _captured_output():
             try:
                 values = model.muscle(muscle, state, r, parameters)
             except RuntimeError:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import nmsgen
-from nmsgen.errors import ModelError
+from nmsgen.errors import ModelError, SimulationError
 from nmsgen.simulate import simulate_batch
 
 SINGLE = """
@@ -129,3 +129,114 @@ def test_c_code_simulation_equals_the_casadi_one(tmp_path, monkeypatch):
     assert list(tmp_path.glob("*.so"))
     with pytest.raises(ModelError, match="needs method='rk4'"):
         model.simulate(0.1, 0.01, c_code=True)
+
+
+# -- requests checked before work, failures as one SimulationError ----------------------------
+
+@pytest.fixture(scope="module")
+def ergometer():
+    from conftest import compiled_bundled
+
+    return compiled_bundled("ergometer")
+
+
+@pytest.mark.parametrize("options, message", [
+    (dict(duration=float("nan")), "duration must be finite and positive, got nan"),
+    (dict(output_step=float("inf")), "output_step must be finite and positive, got inf"),
+    (dict(duration=1e4, output_step=1e-6), "more than 1e\\+07"),
+    (dict(method="rk4", step=1e-12), "1e\\+11 RK4 steps"),
+    (dict(rtol=-1.0), "rtol must be finite and positive"),
+    (dict(rtol=1e-30), "rtol 1e-30 is below"),
+    (dict(atol=0.0), "atol must be finite and positive"),
+    (dict(inputs={"pin.torque": [(float("nan"), 1.0)]}), "switch time nan must be finite"),
+    (dict(inputs={"pin.torque": [(-0.1, 1.0)]}), "switch time -0.1 must be finite and ≥ 0"),
+    (dict(inputs={"pin.torque": [(0.0, float("nan"))]}), "value nan at 0 s is not finite"),
+    (dict(inputs={"pin.torque": float("inf")}), "value inf is not finite"),
+    (dict(inputs={"pin.torque": [(0.0, 1.0), (0.0, 2.0)]}), "switch times must increase"),
+    (dict(parameters={"link.mass": float("nan")}), "parameter link.mass is nan"),
+    (dict(x0=[float("nan"), 0.0]), "initial state pin.angle is nan"),
+])
+def test_bad_requests_are_refused_before_the_integration(single, options, message):
+    options = dict(dict(duration=0.1, output_step=0.01), **options)
+    with pytest.raises(ModelError, match=message):
+        single.simulate(options.pop("duration"), options.pop("output_step"), **options)
+
+
+def test_zero_junction_mass_is_one_error_naming_the_state_and_cause(ergometer, capfd):
+    with pytest.raises(SimulationError) as error:
+        ergometer.simulate(0.1, 0.01, parameters={"compliant.junction_mass": 0.0},
+                           inputs={"compliant.activation": 1.0})
+    message = str(error.value)
+    assert "CV_FIRST_RHSFUNC_ERR" in message and "at t = 0 s" in message
+    assert "d(compliant.fascicle_velocity)/dt became non-finite" in message   # m v' = F_SE - F_CE, m = 0
+    assert "compliant has a junction mass of 0 kg" in message
+    assert "\n" not in message and "Input 2 (p)" not in message
+    captured = capfd.readouterr()
+    assert "Input 2 (p)" not in captured.err and "CVODES" not in captured.err   # the C++ noise is not printed
+
+
+def test_a_muscle_driven_through_zero_length_is_a_convergence_failure_with_its_cause(ergometer):
+    # Path velocity -1 m/s from path lengths 0.109 m (compliant) and 0.114 m (rigid): both
+    # paths reach zero length before 0.115 s; CVODES fails later, when the dynamics break down.
+    with pytest.raises(SimulationError) as error:
+        ergometer.simulate(0.5, 0.01, inputs={"compliant.activation": 1.0, "compliant.path_velocity": -1.0,
+                                              "rigid.path_velocity": -1.0})
+    message = str(error.value)
+    assert message.startswith("the integration (CVODES) failed: CV_CONV_FAILURE")
+    reached = float(message.split("at t = ")[1].split(" s")[0])
+    assert 0.115 < reached < 0.5
+    assert "compliant path length" in message and "≤ 0" in message
+
+
+def test_too_many_steps_is_a_simulation_error(monkeypatch):
+    import nmsgen.simulate as simulation
+
+    monkeypatch.setattr(simulation, "CVODES_MAX_STEPS", 5)
+    fresh = nmsgen.derive(nmsgen.parse_spec(SINGLE, "single.toml")).compile()   # no cached integrator
+    with pytest.raises(SimulationError, match="CV_TOO_MUCH_WORK, too many steps"):
+        fresh.simulate(1.0, 0.5, x0=[0.0, 0.0], inputs={"pin.torque": 1.0}, rtol=1e-12, atol=1e-12)
+
+
+def test_an_rk4_blow_up_names_the_first_non_finite_state_and_time(ergometer):
+    with pytest.raises(SimulationError) as error:
+        ergometer.simulate(0.5, 0.01, method="rk4", step=1e-3,
+                           inputs={"compliant.activation": 1.0, "compliant.path_velocity": -1.0})
+    message = str(error.value)
+    assert message.startswith("the integration (RK4) produced non-finite states: compliant.")
+    assert "RK4 step 0.001 s may be too large" in message
+    assert "compliant fascicle length" in message and "≤ 0" in message
+
+
+def test_nan_parameters_under_rk4_never_give_rows(single):
+    with pytest.raises(ModelError, match="link.mass is nan"):
+        single.simulate(0.1, 0.01, method="rk4", parameters={"link.mass": float("nan")})
+
+
+def test_warnings_name_each_muscle_length_through_zero_at_its_first_time(ergometer):
+    from nmsgen.simulate import trajectory_warnings
+
+    # Rigid tendon: path 0.114 m - t (1 m/s), fascicle = path - 0.076 m tendon: the fascicle
+    # reaches 0 at t = 0.038 s (first output 0.04 s, -0.002 m), the path at 0.114 s (0.12 s, -0.006 m).
+    schedule = {"rigid.path_velocity": -1.0, "rigid.activation": 1.0}
+    trajectory = ergometer.simulate(0.2, 0.01, inputs=schedule)
+    assert trajectory_warnings(trajectory, schedule) == [
+        "rigid fascicle length is -0.002 m (≤ 0, not physical) at t = 0.04 s",
+        "rigid path length is -0.006 m (≤ 0, not physical) at t = 0.12 s",
+    ]
+
+
+def test_warnings_name_a_coordinate_leaving_its_range(single):
+    import math
+
+    from nmsgen.simulate import trajectory_warnings
+
+    ranged = nmsgen.derive(nmsgen.parse_spec(SINGLE.replace('child = "link"', 'child = "link"\nrange_deg = [0, 10]'),
+                                             "single.toml")).compile()
+    # θ = τ t² / (2 I) leaves 10° at t = sqrt(2 I θ / τ) = 0.2904 s (τ = 1 N m): first output 0.30 s.
+    exit_time = math.sqrt(2 * INERTIA * math.radians(10) / 1.0)
+    assert 0.29 < exit_time < 0.30
+    trajectory = ranged.simulate(0.3, 0.01, x0=[0.0, 0.0], inputs={"pin.torque": 1.0})
+    angle = math.degrees(0.5 / INERTIA * 0.30**2)
+    assert trajectory_warnings(trajectory) == [
+        f"pin leaves its range of motion [0, 10] deg at t = 0.3 s ({angle:.4g} deg); it has no limit torque"]
+    assert trajectory_warnings(trajectory, unlimited=()) == []
