@@ -90,3 +90,53 @@ def test_induced_accelerations_command(tmp_path, capsys):
     soleus = next(line for line in lines if line.startswith("muscle soleus")).split()
     assert float(soleus[2]) > 0 and float(soleus[3]) < 0   # extends the ankle and the knee
     assert (tmp_path / "zajac_gordon_3seg_soleus_induced_accelerations.png").stat().st_size > 5_000
+
+
+PIN = """
+[model]
+name = "pin_link"
+gravity = 0.0
+
+[[segments]]
+name = "base"
+length = 0.1
+fixed = true
+
+[[segments]]
+name = "link"
+length = 0.6
+mass = 2.0
+width = 0.1
+
+[[joints]]
+name = "pin"
+parent = "base"
+child = "link"
+range_deg = [0, 10]
+"""
+
+
+@pytest.mark.parametrize("limit, warned", [("", True), ("limit_stiffness = 50.0\n", False)])
+def test_simulate_warns_once_when_a_coordinate_without_limit_torque_leaves_its_range(tmp_path, capsys, limit, warned):
+    spec = tmp_path / "pin.toml"
+    spec.write_text(PIN + limit)
+    assert main(["simulate", str(spec), "--duration", "0.5", "--output-step", "0.01", "--set", "pin.angle=0",
+                 "--input", "pin.torque=1", "-o", str(tmp_path / "run.csv")]) == 0
+    lines = capsys.readouterr().err.splitlines()
+    # I = m (L² + w²)/12 + m (L/2)² = 0.24167 kg m²: θ = t²/(2 I) passes 10° at t = 0.2904 s.
+    expected = ["nmsgen: warning: pin leaves its range of motion [0, 10] deg at t = 0.3 s (10.67 deg); "
+                "it has no limit torque"]
+    assert [line for line in lines if "warning" in line] == (expected if warned else [])
+
+
+def test_an_integrator_failure_is_one_line_without_the_casadi_dump(tmp_path):
+    spec = str(bundled_spec("ergometer"))
+    run = subprocess.run([sys.executable, "-m", "nmsgen.cli", "simulate", spec, "--duration", "0.5", "--output-step", "0.01",
+                          "--input", "compliant.activation=1", "--input", "compliant.path_velocity=-1",
+                          "--input", "rigid.path_velocity=-1", "-o", str(tmp_path / "run.csv")],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 2
+    lines = run.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("nmsgen: error: the integration (CVODES) failed: CV_CONV_FAILURE")
+    assert "path length" in lines[0] and "Input 2 (p)" not in run.stderr
+    assert not (tmp_path / "run.csv").exists()
