@@ -52,7 +52,7 @@ bench: $(BENCH_INSTALLED) $(OPENSIM_INSTALLED)
 
 ## generate: regenerate generated/ from the bundled specs
 generate: $(INSTALLED)
-	for spec in $(MODELS); do $(BIN)/nmsgen generate $$spec -o generated || exit 1; done
+	for spec in $(MODELS); do $(BIN)/nmsgen generate $$spec -o generated --force || exit 1; done
 
 clean:
 	rm -rf out .pytest_cache

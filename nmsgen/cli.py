@@ -6,7 +6,10 @@ import csv
 import difflib
 import io
 import math
+import re
+import signal
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Sequence
@@ -352,7 +355,12 @@ class _Parser(argparse.ArgumentParser):
     """argparse with usage errors as one line, ``nmsgen: error: ...`` (exit code 2)."""
 
     def error(self, message: str):
-        self.exit(2, f"nmsgen: error: {self.prog}: {message} (see {self.prog} --help)\n")
+        self.exit(2, f"nmsgen: error: {_one_line(f'{self.prog}: {message}')} (see {self.prog} --help)\n")
+
+
+def _one_line(message: str) -> str:
+    """``message`` with control characters (a newline in a name given on the command line) escaped."""
+    return re.sub(r"[\x00-\x1f\x7f]", lambda match: repr(match.group())[1:-1], message)
 
 
 def parser() -> argparse.ArgumentParser:
@@ -417,16 +425,26 @@ def parser() -> argparse.ArgumentParser:
     return main
 
 
+def _exit_on_terminate(signum, frame) -> None:
+    """SIGTERM as an ordinary exit, so that temporary outputs are cleaned up (kill -9 cannot be)."""
+    sys.exit(128 + signum)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = parser().parse_args(argv)
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _exit_on_terminate) if in_main_thread else None
     try:
         args.run(args)
     except NmsgenError as error:
-        print(f"nmsgen: error: {error}", file=sys.stderr)
+        print(f"nmsgen: error: {_one_line(str(error))}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # the output was piped into a program that stopped reading (head)
         sys.stderr.close()
         return 0
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGTERM, previous)
     return 0
 
 

@@ -214,7 +214,6 @@ def write_module(model: SymbolicModel, directory: str | Path, force: bool = Fals
     """Write ``<directory>/<model name>.py`` atomically and return its path. An existing file is
     replaced only if nmsgen wrote it and it was not edited since (its manifest digest), or with
     ``force``; otherwise :class:`~nmsgen.errors.OutputError`."""
-    from .output_files import check_file_target, write_file
+    from .output_files import write_file
 
-    path = check_file_target(Path(directory) / f"{model.name}.py", "-o", force)
-    return write_file(path, generate_module(model), "-o", force)
+    return write_file(Path(directory) / f"{model.name}.py", generate_module(model), "-o", force)

@@ -94,16 +94,18 @@ def owned_by_nmsgen(path: Path) -> bool:
     return recorded is not None and path.is_file() and _digest(path) == recorded
 
 
-def check_file_target(path: str | Path, option: str, force: bool = False) -> Path:
+def check_file_target(path: str | Path, option: str, force: bool = False, data: bytes | None = None) -> Path:
     """Check, before any work, that nmsgen may write the file ``path`` (given as ``option``);
     return it as a ``Path``. Refuses a directory, a symbolic link, an unwritable directory and a
-    file nmsgen did not write (unless ``force``)."""
+    file nmsgen did not write (unless ``force``, or the file already holds exactly ``data``)."""
     path = Path(path)
     if path.is_dir():
         raise OutputError(f"{option} {path}: is a directory (give a file name)")
     if path.is_symlink():
         raise OutputError(f"{option} {path}: is a symbolic link; nmsgen does not write through links")
     _check_parent(path, option)
+    if data is not None and path.is_file() and path.read_bytes() == data:
+        return path
     if path.exists() and not force and not owned_by_nmsgen(path):
         raise OutputError(f"{option} {path}: the file exists and was not written by nmsgen (or was edited "
                           f"since); use --force to overwrite it")
@@ -113,8 +115,8 @@ def check_file_target(path: str | Path, option: str, force: bool = False) -> Pat
 def write_file(path: str | Path, data: bytes | str, option: str = "-o", force: bool = False) -> Path:
     """Write ``data`` to ``path`` atomically and record it in the directory's manifest; say on
     stderr when an older file is replaced. Raises :class:`OutputError` (see :func:`check_file_target`)."""
-    path = check_file_target(path, option, force)
     data = data.encode("utf-8") if isinstance(data, str) else data
+    path = check_file_target(path, option, force, data)
     existed = path.exists()
     unchanged = existed and path.read_bytes() == data
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -154,8 +156,8 @@ def staged_files(directory: str | Path, option: str = "-o", force: bool = False)
     moved into ``directory`` by :func:`publish_files`; on an error it is removed."""
     directory = Path(directory)
     check_directory_target(directory, option, whole_run=False)
-    parent = _nearest_existing(directory.parent)
-    staging = Path(tempfile.mkdtemp(prefix=f".{directory.name or 'out'}.nmsgen-", dir=parent))
+    parent = directory if directory.is_dir() else _nearest_existing(directory.parent)
+    staging = Path(tempfile.mkdtemp(prefix=".nmsgen-staging-", dir=parent))
     try:
         yield staging
         publish_files(staging, directory, option, force)
@@ -195,12 +197,12 @@ def check_directory_target(directory: str | Path, option: str = "-o", whole_run:
     if directory.exists() and not directory.is_dir():
         raise OutputError(f"{option} {directory}: exists and is not a directory")
     _check_parent(directory / "_", option)
+    if whole_run:
+        _check_parent(directory, option)  # the run is written beside it, then renamed
     if whole_run and directory.is_dir() and any(directory.iterdir()):
         if _protected(directory):
             raise OutputError(f"{option} {directory}: is the current, home or root directory or one above the "
                               f"current one; give a directory for this run's outputs")
-        if not os.access(directory.parent, os.W_OK | os.X_OK):
-            raise OutputError(f"{option} {directory}: cannot replace it (no write permission in {directory.parent})")
         problems = _run_problems(directory)
         if problems and not force:
             shown = ", ".join(problems[:3]) + (f" and {len(problems) - 3} more" if len(problems) > 3 else "")

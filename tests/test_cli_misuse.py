@@ -75,6 +75,8 @@ CASES = [
     (simulate("--set", "elbow.angle=nan"), "--set elbow.angle: 'nan' is not a finite number"),
     (simulate("--set", "gun.mass"), "expected NAME=VALUE, got 'gun.mass'"),
     (simulate("--set", "zzzz=1"), "has no parameter 'zzzz'"),
+    (simulate("--set", "fake\nnmsgen: ok=1"), "--set fake\\nnmsgen: ok: model"),
+    (simulate("--input", "x\ry=1"), "--input x\\ry: model"),
     # -o of simulate
     (simulate(output="notes"), "-o notes: is a directory"),
     (simulate(output="user.csv"), "-o user.csv: the file exists and was not written by nmsgen"),
