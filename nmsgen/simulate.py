@@ -20,6 +20,7 @@ import os
 import re
 import sys
 import tempfile
+import threading
 import weakref
 from dataclasses import dataclass
 from typing import Mapping, Sequence, Union
@@ -425,12 +426,16 @@ class _Captured:
         sys.stderr.write(self.err.getvalue() + self.descriptor)
 
 
+#: One capture at a time: the streams it swaps are process-wide.
+_CAPTURE_LOCK = threading.RLock()
+
+
 @contextlib.contextmanager
 def _captured_output():
     """Capture CasADi's and SUNDIALS' printing for the block (see :class:`_Captured`), so that a
     failure can be read and replaced by one error; call ``replay()`` after the block to keep it."""
     captured = _Captured()
-    with tempfile.TemporaryFile() as stream:
+    with _CAPTURE_LOCK, tempfile.TemporaryFile() as stream:
         saved_streams = sys.stdout, sys.stderr
         for handle in saved_streams:
             handle.flush()
@@ -485,17 +490,19 @@ class _Failure:
     def diagnose(self, message: str) -> SimulationError:
         """A :class:`SimulationError` for a CVODES failure whose CasADi message (and captured C
         output) is ``message``: the status, the time reached, the state there and its likely cause."""
+        run = 0
+        if self.states0.shape[0] > 1:
+            run, message = self._failing_run(message)
         status = re.search(r"CV_[A-Z_]+", message)
         status = status.group(0) if status else "an integrator error"
         reached = re.search(r"t = ([-+0-9.eE]+)", message)
         time = 0.0 if status == "CV_FIRST_RHSFUNC_ERR" else float(reached.group(1)) if reached else None
-        run, last = self._last_good_state(time)
         text = f"the integration (CVODES) failed: {status}, {_CVODES_CAUSES.get(status, 'see the CVODES documentation')}"
         if time is not None:
             text += f", at t = {time:.6g} s"
         if self.states0.shape[0] > 1:
             text += f" (run {run})"
-        text += self._describe(run, last, message)
+        text += self._describe(run, self._state_before(run, time), message)
         if status in ("CV_TOO_MUCH_ACC", "CV_ILL_INPUT") or self.rtol < 1e-13:
             text += f"; the tolerances (rtol {self.rtol:g}, atol {self.atol:g}) may be too tight"
         return SimulationError(text)
@@ -513,29 +520,44 @@ class _Failure:
             text += self._describe(run, (float(self.grid[k - 1]), full[run, k - 1]), "")
         return SimulationError(text)
 
-    def _last_good_state(self, time: float | None) -> tuple[int, tuple[float, np.ndarray] | None]:
-        """The failing run and its state at the last grid time before ``time`` (re-integrated;
-        ``None`` when that fails too or the failure is at the start)."""
+    def _run(self, run: int, stop: int) -> np.ndarray:
+        """Run ``run`` of the batch alone on the first ``stop`` grid times (raises RuntimeError)."""
         intervals = len(self.grid) - 1
+        inputs = self.inputs[:, run * intervals:run * intervals + stop - 1]
+        extra = [self.parameters[run]] if self.parameters is not None else []
+        grid = self.grid[:stop]
+        function = simulation_function(self.model, grid, self.breaks & set(grid.tolist()), self.method,
+                                       self.rtol, self.atol, self.step)
+        return np.array(function(self.states0[run], inputs, *extra))
+
+    def _failing_run(self, message: str) -> tuple[int, str]:
+        """The first run of the batch that fails alone, and its failure message."""
         for run in range(self.states0.shape[0]):
-            inputs = self.inputs[:, run * intervals:(run + 1) * intervals]
-            extra = [self.parameters[run]] if self.parameters is not None else []
-            stop = len(self.grid) if time is None else int(np.searchsorted(self.grid, time, side="left"))
-            if stop < 2:
-                return run, (0.0, self.states0[run])
-            grid = self.grid[:stop]
+            with _captured_output() as captured:
+                try:
+                    self._run(run, len(self.grid))
+                except RuntimeError as error:
+                    failed = str(error)
+                else:
+                    failed = None
+            if failed is not None:
+                return run, failed + "\n" + captured.text()
+        return 0, message
+
+    def _state_before(self, run: int, time: float | None) -> tuple[float, np.ndarray] | None:
+        """``(t, x)`` of run ``run`` at the last grid time before ``time`` (re-integrated; ``None``
+        when the time is unknown or that fails too)."""
+        if time is None:
+            return None
+        stop = int(np.searchsorted(self.grid, time, side="left"))
+        if stop < 2:
+            return 0.0, self.states0[run]
+        with _captured_output():
             try:
-                with _captured_output():
-                    function = simulation_function(self.model, grid, self.breaks & set(grid.tolist()), self.method,
-                                                   self.rtol, self.atol, self.step)
-                    states = np.array(function(self.states0[run], inputs[:, :stop - 1], *extra))
+                states = self._run(run, stop)
             except RuntimeError:
-                if time is not None:
-                    return run, None
-                continue
-            if time is not None:
-                return run, (float(grid[-1]), states[:, -1])
-        return 0, None
+                return None
+        return float(self.grid[stop - 1]), states[:, -1]
 
     def _describe(self, run: int, last: tuple[float, np.ndarray] | None, message: str) -> str:
         """The first non-finite or runaway state and the likely causes at ``last = (time, state)``."""

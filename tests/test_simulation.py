@@ -240,3 +240,12 @@ def test_warnings_name_a_coordinate_leaving_its_range(single):
     assert trajectory_warnings(trajectory) == [
         f"pin leaves its range of motion [0, 10] deg at t = 0.3 s ({angle:.4g} deg); it has no limit torque"]
     assert trajectory_warnings(trajectory, unlimited=()) == []
+
+
+def test_a_failing_run_of_a_batch_is_named(ergometer):
+    calm = {"compliant.activation": 1.0}
+    wild = {"compliant.activation": 1.0, "compliant.path_velocity": -1.0}
+    with pytest.raises(SimulationError, match=r"non-finite states: compliant\.\S+ is \S+ at t = \S+ s \(run 1\)"):
+        simulate_batch(ergometer, 0.1, 0.01, inputs=[calm, wild], method="rk4", step=1e-3)
+    with pytest.raises(SimulationError, match=r"CV_CONV_FAILURE.*\(run 1\)"):
+        simulate_batch(ergometer, 0.5, 0.01, inputs=[calm, dict(wild, **{"rigid.path_velocity": -1.0})])
