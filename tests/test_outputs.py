@@ -200,3 +200,27 @@ def test_the_current_directory_is_never_replaced(tmp_path, monkeypatch):
     with pytest.raises(OutputError, match="current, home or root"):
         output_files.check_directory_target(".", force=True)
     assert os.listdir(tmp_path) == ["file.txt"]
+
+
+@pytest.mark.parametrize("signal_number", [15, 9])   # SIGTERM (cleaned up), SIGKILL (cannot be)
+def test_a_real_kill_during_reproduce_leaves_the_previous_run(tmp_path, capsys, signal_number):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "out"
+    assert main(["reproduce", "zajac-gordon", "-o", str(out)]) == 0
+    previous = _snapshot(out)
+    process = subprocess.Popen([sys.executable, "-m", "nmsgen.cli", "reproduce", "zajac-gordon", "-o", str(out)],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not list(tmp_path.glob(".out.nmsgen-new-*")) and time.monotonic() < deadline and process.poll() is None:
+        time.sleep(0.01)
+    assert process.poll() is None, "the run ended before it could be killed"
+    process.send_signal(signal_number)
+    process.communicate(timeout=60)
+    assert process.returncode in (128 + signal_number, -signal_number)
+    assert _snapshot(out) == previous
+    if signal_number == signal.SIGTERM:
+        assert _leftovers(tmp_path) == []
