@@ -426,8 +426,15 @@ class _Captured:
         sys.stderr.write(self.err.getvalue() + self.descriptor)
 
 
-#: One capture at a time: the streams it swaps are process-wide.
+#: One capture at a time: the streams it swaps are process-wide; one temporary file, reused.
 _CAPTURE_LOCK = threading.RLock()
+_CAPTURE_FILES: list = []
+
+
+def _capture_file():
+    if not _CAPTURE_FILES:
+        _CAPTURE_FILES.append(tempfile.TemporaryFile())
+    return _CAPTURE_FILES[0]
 
 
 @contextlib.contextmanager
@@ -435,7 +442,8 @@ def _captured_output():
     """Capture CasADi's and SUNDIALS' printing for the block (see :class:`_Captured`), so that a
     failure can be read and replaced by one error; call ``replay()`` after the block to keep it."""
     captured = _Captured()
-    with _CAPTURE_LOCK, tempfile.TemporaryFile() as stream:
+    with _CAPTURE_LOCK:
+        stream = _capture_file()
         saved_streams = sys.stdout, sys.stderr
         for handle in saved_streams:
             handle.flush()
@@ -455,6 +463,8 @@ def _captured_output():
                 os.close(saved)
             stream.seek(0)
             captured.descriptor = stream.read().decode("utf-8", "replace")
+            stream.seek(0)
+            stream.truncate()
 
 
 _CVODES_CAUSES = {
