@@ -228,6 +228,7 @@ def staged_run(directory: str | Path, option: str = "-o", force: bool = False) -
     check_directory_target(directory, option, whole_run=True, force=force)
     directory.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{directory.name}.nmsgen-new-", dir=directory.parent))
+    os.chmod(staging, 0o777 & ~_umask())  # mkdtemp makes it private; the run is an ordinary directory
     try:
         yield staging
         count = _record_run(staging)

@@ -133,6 +133,10 @@ def test_reproduce_replaces_an_older_run_and_says_what_it_replaced(tmp_path, cap
     assert _snapshot(out) == {"report.md": b"two\n", "sub/b.png": b"2",
                               output_files.MANIFEST: (out / output_files.MANIFEST).read_bytes()}
     assert _leftovers(tmp_path) == []
+    mask = os.umask(0)
+    os.umask(mask)
+    assert (out.stat().st_mode & 0o777) == 0o777 & ~mask    # an ordinary directory, not mkdtemp's 0700
+    assert ((out / "report.md").stat().st_mode & 0o777) == 0o666 & ~mask
 
 
 def test_reproduce_refuses_a_directory_with_user_files_unless_forced(tmp_path, capsys, monkeypatch):
