@@ -30,3 +30,12 @@ class ToolchainError(NmsgenError):
 class CacheError(ToolchainError):
     """The C library cache cannot be used: unwritable, or not private to this user (a file or
     directory owned by someone else, writable by group or others, or a symbolic link)."""
+
+
+class SimulationError(NmsgenError):
+    """An integration failed or produced non-finite states: says when, which state, and why
+    that is likely (a fascicle length ≤ 0, a muscle force > 100 F0, a tiny junction mass, tolerances)."""
+
+
+class OutputError(NmsgenError):
+    """An output path cannot or may not be written (a directory, no permission, a user's file)."""
