@@ -10,7 +10,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import NmsgenError
+from .errors import NmsgenError, ValueRuleError
 
 
 def _derive(args: argparse.Namespace) -> None:
@@ -123,7 +123,12 @@ def _state_and_parameters(compiled, assignments: list[str]):
             speeds[owner] = number
         else:
             parameters[name] = number
-    return compiled.state_vector(angles, speeds), parameters
+    try:
+        state = compiled.state_vector(angles, speeds)
+        compiled.parameter_vector(parameters)
+    except ValueRuleError as error:
+        raise NmsgenError(f"--set {error.name}={error.value:g}: {error.problem}") from None
+    return state, parameters
 
 
 def _induced(args: argparse.Namespace) -> None:

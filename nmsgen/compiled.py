@@ -21,7 +21,11 @@ from typing import Mapping, Sequence
 import casadi as ca
 import numpy as np
 
-from .errors import ModelError
+from .errors import ModelError, ValueRuleError
+from .parameters import RULES, Rule, check_relations, input_rule, parameter_rule
+
+_SPEED = Rule("speed", "rad/s", "any", 1e4)
+_MUSCLE_STATE = Rule("muscle state", "", "any", 1e9)
 
 
 @dataclass(frozen=True, eq=False)
@@ -101,7 +105,9 @@ class CompiledModel:
         return self.folded_parameters is None
 
     def parameter_vector(self, overrides: Mapping[str, float] | None = None) -> np.ndarray:
-        """Default parameter values with ``overrides`` (by name) applied."""
+        """Default parameter values with ``overrides`` (by name) applied, each checked against
+        the rule of its quantity (the spec file's rule: a mass > 0, ...); a value that breaks it
+        raises :class:`~nmsgen.errors.ValueRuleError` naming the parameter."""
         values = np.array(self.parameter_defaults if self.folded_parameters is None else self.folded_parameters)
         for name, value in (overrides or {}).items():
             if name not in self.parameters:
@@ -109,14 +115,38 @@ class CompiledModel:
                                  f"parameters: {', '.join(self.parameters)}")
             if self.folded_parameters is not None:
                 raise ModelError(f"parameter '{name}' was folded into this build; compile without folding to set it")
-            values[self.parameters.index(name)] = float(value)
+            values[self.parameters.index(name)] = _checked("parameter", name, value, parameter_rule(name))
+        self._check_relations(values)
         return values
+
+    def check_parameter_vector(self, values) -> np.ndarray:
+        """``values`` as a float array, after checking its length and every value against the
+        rule of its parameter (as :meth:`parameter_vector` checks overrides)."""
+        vector = np.asarray(values, dtype=float).ravel()
+        if vector.shape != (len(self.parameters),):
+            raise ModelError(f"model '{self.name}' has {len(self.parameters)} parameters, got a vector of {vector.size}")
+        for name, value in zip(self.parameters, vector.tolist()):
+            _checked("parameter", name, value, parameter_rule(name))
+        self._check_relations(vector)
+        return vector
+
+    def _check_relations(self, values: np.ndarray) -> None:
+        broken = check_relations(dict(zip(self.parameters, values.tolist())))
+        if broken:
+            name, problem = broken
+            raise ValueRuleError("parameter", name, float(values[self.parameters.index(name)]), problem)
+
+    def check_input(self, name: str, value: float) -> float:
+        """``value`` of input ``name`` as a float, checked against the input's rule (an
+        activation or excitation in [0, 1], a firing rate >= 0, everything finite)."""
+        self.input_index(name)
+        return _checked("input", name, value, input_rule(name))
 
     def input_vector(self, values: Mapping[str, float] | None = None) -> np.ndarray:
         """An input vector r: zero except for ``values`` (by input name)."""
         vector = np.zeros(len(self.inputs))
         for name, value in (values or {}).items():
-            vector[self.input_index(name)] = float(value)
+            vector[self.input_index(name)] = self.check_input(name, value)
         return vector
 
     def input_index(self, name: str) -> int:
@@ -131,16 +161,17 @@ class CompiledModel:
         (by their names in ``muscle_states``, SI units) replaced."""
         state = np.array(self.initial_state, dtype=float)
         n = self.n_coordinates
-        for offset, values in ((0, angles or {}), (n, speeds or {})):
+        for offset, values, quantity, rule in ((0, angles or {}, "angle", RULES["angle"]),
+                                               (n, speeds or {}, "speed", _SPEED)):
             for name, value in values.items():
                 if name not in self.coordinates:
                     raise ModelError(f"model '{self.name}' has no joint '{name}'; joints: {', '.join(self.coordinates)}")
-                state[offset + self.coordinates.index(name)] = float(value)
+                state[offset + self.coordinates.index(name)] = _checked("state", f"{name}.{quantity}", value, rule)
         for name, value in (muscle_states or {}).items():
             if name not in self.muscle_states:
                 raise ModelError(f"model '{self.name}' has no muscle state '{name}'; "
                                  f"muscle states: {', '.join(self.muscle_states) or 'none'}")
-            state[2 * n + self.muscle_states.index(name)] = float(value)
+            state[2 * n + self.muscle_states.index(name)] = _checked("state", name, value, _MUSCLE_STATE)
         return state
 
     # -- evaluation --------------------------------------------------------------------
@@ -227,3 +258,15 @@ class CompiledModel:
         from .simulate import simulate
 
         return simulate(self, duration, output_step, **options)
+
+
+def _checked(kind: str, name: str, value, rule: Rule) -> float:
+    """``value`` as a float if it obeys ``rule``; otherwise a :class:`ValueRuleError` naming it."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ModelError(f"{kind} {name}: must be a number, got {value!r:.60}") from None
+    problem = rule.problem(number)
+    if problem:
+        raise ValueRuleError(kind, name, number, problem)
+    return number

@@ -2,8 +2,17 @@
 from __future__ import annotations
 
 
+def printable(text: str) -> str:
+    """``text`` with every control character (newline, tab, escape, ...) written as its escape
+    sequence, so that a message from user input is one line and cannot fake another."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 class NmsgenError(Exception):
-    """Base class of every error nmsgen raises on purpose."""
+    """Base class of every error nmsgen raises on purpose. Its text is always one printable line."""
+
+    def __str__(self) -> str:
+        return printable(super().__str__())
 
 
 class SpecError(NmsgenError):
@@ -25,3 +34,15 @@ class ModelError(NmsgenError):
 
 class ToolchainError(NmsgenError):
     """An external tool (the C compiler) is missing or failed."""
+
+
+class ValueRuleError(ModelError):
+    """A parameter, input or state value breaks its rule (:data:`nmsgen.parameters.RULES`):
+    ``name`` is what was set, ``value`` the value, ``problem`` the rule's message."""
+
+    def __init__(self, kind: str, name: str, value: float, problem: str) -> None:
+        self.kind = kind
+        self.name = name
+        self.value = value
+        self.problem = problem
+        super().__init__(f"{kind} {name} = {value:g}: {problem}")

@@ -77,9 +77,11 @@ def _switch_times(model: CompiledModel, schedule: Schedule | None, duration: flo
     for name, value in (schedule or {}).items():
         model.input_index(name)
         if isinstance(value, (int, float)):
+            model.check_input(name, value)
             continue
         previous = -math.inf
-        for switch, _ in value:
+        for switch, level in value:
+            model.check_input(name, level)
             if switch < previous:
                 raise ModelError(f"input '{name}': switch times must increase, got {switch} after {previous}")
             previous = switch
@@ -310,7 +312,7 @@ def simulate_batch(model: CompiledModel, duration: float, output_step: float, x0
     if model.takes_parameters:
         items = repeat(list(parameters)) if parameters is not None else [None] * size
         parameter_matrix = np.array([
-            model.parameter_vector(item) if item is None or isinstance(item, Mapping) else np.asarray(item, float)
+            model.parameter_vector(item) if item is None or isinstance(item, Mapping) else model.check_parameter_vector(item)
             for item in items
         ])
         arguments.append(parameter_matrix.T)

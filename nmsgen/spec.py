@@ -6,8 +6,11 @@ is ever evaluated. Every error names the file, the field and the problem
 """
 from __future__ import annotations
 
+import keyword
 import math
 import re
+import reprlib
+import sys
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,9 +18,34 @@ from typing import Any, Literal
 
 from .conventions import STANDARD_GRAVITY
 from .errors import SpecError
+from .parameters import RULES, check_relations
 from .spec_muscles import Muscle, validate_muscle
 
-_IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+_IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+
+#: Size limits (README, "Limits"): generous for whole-body models, small enough that a hostile
+#: spec fails at once instead of deriving for hours.
+MAX_FILE_BYTES = 10 * 1024 * 1024
+MAX_NAME_LENGTH = 64
+MAX_NESTING = 32
+MAX_SEGMENTS = 200
+MAX_ENTRIES = 1000          # point masses, points, forces, muscles (each)
+
+#: Module names a model (and so its generated ``<name>.py``) may not take: it would shadow them.
+_RESERVED_MODULES = frozenset(sys.stdlib_module_names) | {
+    "casadi", "numpy", "sympy", "scipy", "matplotlib", "nmsgen", "mujoco", "pytest", "setuptools", "pip",
+    "generated", "templates", "tests",
+}
+
+_SHORT = reprlib.Repr()
+_SHORT.maxstring = _SHORT.maxother = 60
+_SHORT.maxlist = _SHORT.maxdict = 6
+_SHORT.maxlevel = 3
+
+
+def shown(value: Any) -> str:
+    """``repr(value)``, shortened: user input echoed in an error message stays short."""
+    return _SHORT.repr(value)
 
 
 @dataclass(frozen=True)
@@ -258,19 +286,43 @@ def load_spec(path: str | Path) -> Spec:
     """Read and validate the spec file at ``path``."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        with path.open("rb") as handle:
+            data = handle.read(MAX_FILE_BYTES + 1)
     except OSError as error:
         raise SpecError(str(path), "", f"cannot read the file ({error.strerror})") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise SpecError(str(path), "", f"the file is larger than {MAX_FILE_BYTES // 2**20} MB, the limit for a spec")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise SpecError(str(path), "", f"not UTF-8 text (byte 0x{data[error.start]:02x} at offset {error.start})"
+                        ) from None
     return parse_spec(text, str(path))
 
 
 def parse_spec(text: str, file: str = "<string>") -> Spec:
     """Validate spec ``text``; ``file`` is the name used in error messages."""
+    if len(text) > MAX_FILE_BYTES:
+        raise SpecError(file, "", f"the text is larger than {MAX_FILE_BYTES // 2**20} MB, the limit for a spec")
     try:
         data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
+    except (tomllib.TOMLDecodeError, ValueError) as error:  # ValueError: an integer of > 4300 digits
         raise SpecError(file, "", f"not valid TOML: {error}") from None
+    except RecursionError:
+        raise SpecError(file, "", f"not a spec: arrays or tables nested thousands of levels deep") from None
+    _check_nesting(data, file)
     return _Validator(file).spec(data)
+
+
+def _check_nesting(data: dict, file: str) -> None:
+    """Refuse arrays or tables nested deeper than :data:`MAX_NESTING` (no spec needs more than 4)."""
+    stack = [(data, 0)]
+    while stack:
+        value, depth = stack.pop()
+        if depth > MAX_NESTING:
+            raise SpecError(file, "", f"arrays or tables are nested more than {MAX_NESTING} levels deep")
+        children = value.values() if isinstance(value, dict) else value if isinstance(value, list) else ()
+        stack.extend((child, depth + 1) for child in children if isinstance(child, (dict, list)))
 
 
 class _Validator:
@@ -297,7 +349,7 @@ class _Validator:
             if key not in allowed:
                 hint = _closest(key, allowed)
                 raise self.fail(
-                    _join(field, key),
+                    _join(field, key if _IDENTIFIER.fullmatch(key) and len(key) <= MAX_NAME_LENGTH else shown(key)),
                     "unknown key" + (f" (did you mean '{hint}'?)" if hint else "")
                     + f"; allowed: {', '.join(sorted(allowed))}",
                 )
@@ -309,9 +361,26 @@ class _Validator:
     def number(self, value: Any, field: str) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.fail(field, f"must be a number, got {_type_name(value)}")
-        if not math.isfinite(value):
+        try:
+            number = float(value)
+        except OverflowError:
+            raise self.fail(field, f"must be finite, got an integer of {len(str(abs(value)))} digits") from None
+        if not math.isfinite(number):
             raise self.fail(field, f"must be finite, got {value}")
-        return float(value)
+        return number
+
+    def quantity(self, value: Any, field: str, kind: str) -> float:
+        """A number obeying the rule of ``kind`` (:data:`nmsgen.parameters.RULES`), the same
+        rule ``--set`` and parameter vectors are checked with."""
+        number = self.number(value, field)
+        problem = RULES[kind].problem(number)
+        if problem:
+            raise self.fail(field, problem)
+        return number
+
+    def count(self, items: list, field: str, limit: int, what: str) -> None:
+        if len(items) > limit:
+            raise self.fail(field, f"at most {limit} {what} are allowed, got {len(items)}")
 
     def positive(self, value: Any, field: str, what: str) -> float:
         number = self.number(value, field)
@@ -323,10 +392,11 @@ class _Validator:
         """Izz (planar), principal (Ixx, Iyy, Izz) or (Ixx, Iyy, Izz, Ixy, Iyz, Ixz), kg m² about the
         centre of mass in the segment's frame."""
         if not isinstance(value, list):
-            return self.positive(value, field, "moment of inertia")
+            return self.quantity(value, field, "inertia")
         if len(value) not in (3, 6):
             raise self.fail(field, f"give Izz, [Ixx, Iyy, Izz] or [Ixx, Iyy, Izz, Ixy, Iyz, Ixz], got {len(value)} numbers")
-        numbers = tuple(self.number(v, f"{field}[{k}]") for k, v in enumerate(value))
+        kinds = ("inertia_xx", "inertia_yy", "inertia_zz", "inertia_xy", "inertia_yz", "inertia_xz")
+        numbers = tuple(self.quantity(v, f"{field}[{k}]", kind) for k, (v, kind) in enumerate(zip(value, kinds)))
         xx, yy, zz = numbers[:3]
         if min(xx, yy, zz) <= 0 or xx + yy < zz or yy + zz < xx or zz + xx < yy:
             raise self.fail(field, "the principal moments must be positive and satisfy the triangle inequality "
@@ -339,53 +409,84 @@ class _Validator:
         return value
 
     def identifier(self, value: Any, field: str) -> str:
+        """A name: an ASCII letter, then letters, digits and single underscores, at most
+        :data:`MAX_NAME_LENGTH` characters (it becomes part of Python and CasADi names)."""
         name = self.string(value, field)
-        if not _IDENTIFIER.match(name):
-            raise self.fail(
-                field, f"'{name}' is not a valid name (letters, digits and _, not starting with a digit)"
-            )
+        if len(name) > MAX_NAME_LENGTH:
+            raise self.fail(field, f"{shown(name)} is {len(name)} characters long; a name may have at most "
+                                   f"{MAX_NAME_LENGTH}")
+        if not _IDENTIFIER.fullmatch(name) or "__" in name:
+            raise self.fail(field, f"{shown(name)} is not a valid name (an ASCII letter, then letters, digits and "
+                                   "single underscores)")
+        return name
+
+    def model_name(self, value: Any, field: str) -> str:
+        """The model's name, also the generated module's: not a keyword nor a module it would shadow."""
+        name = self.identifier(value, field)
+        if keyword.iskeyword(name) or keyword.issoftkeyword(name):
+            raise self.fail(field, f"'{name}' is a Python keyword; the generated module could not be imported")
+        if name in _RESERVED_MODULES:
+            raise self.fail(field, f"'{name}' is the name of a Python module; the generated '{name}.py' would "
+                                   "shadow it (choose another name)")
         return name
 
     def pair(self, value: Any, field: str) -> tuple[float, float]:
         if not isinstance(value, list) or len(value) != 2:
-            raise self.fail(field, f"must be a list of two numbers ([x, y] or [x, y, z] for a position), got {value!r}")
+            raise self.fail(field, f"must be a list of two numbers ([x, y] or [x, y, z] for a position), got {shown(value)}")
         return self.number(value[0], f"{field}[0]"), self.number(value[1], f"{field}[1]")
+
+    def coordinates(self, value: list, field: str) -> tuple[float, ...]:
+        """The components of a position (m), each within the position rule."""
+        return tuple(self.quantity(v, f"{field}[{k}]", "position") for k, v in enumerate(value))
 
     def position(self, value: Any, field: str) -> Position:
         if value == "distal":
             return Position("distal")
         if isinstance(value, str):
-            raise self.fail(field, f"the only named position is \"distal\", got '{value}'")
+            raise self.fail(field, f"the only named position is \"distal\", got {shown(value)}")
         if isinstance(value, list) and len(value) == 3:
-            x, y, z = (self.number(v, f"{field}[{k}]") for k, v in enumerate(value))
-            return Position("xyz", x, y, z)
+            return Position("xyz", *self.coordinates(value, field))
         if isinstance(value, list):
-            x, y = self.pair(value, field)
-            return Position("xy", x, y)
-        return Position("axial", self.number(value, field))
+            self.pair(value, field)
+            return Position("xy", *self.coordinates(value, field))
+        return Position("axial", self.quantity(value, field, "position"))
 
     def angle(self, entry: dict, field: str, key: str, default: float | None) -> float | None:
         """An angle given as ``key`` (rad) or ``key_deg`` (degrees), not both."""
         if key in entry and f"{key}_deg" in entry:
             raise self.fail(_join(field, key), f"give either '{key}' (rad) or '{key}_deg', not both")
         if key in entry:
-            return self.number(entry[key], _join(field, key))
+            return self.quantity(entry[key], _join(field, key), "angle")
         if f"{key}_deg" in entry:
-            return math.radians(self.number(entry[f"{key}_deg"], _join(field, f"{key}_deg")))
+            return self.radians(entry[f"{key}_deg"], _join(field, f"{key}_deg"))
         return default
+
+    def radians(self, value: Any, field: str) -> float:
+        """An angle given in degrees, in rad, within the angle rule."""
+        angle = math.radians(self.number(value, field))
+        problem = RULES["angle"].problem(angle)
+        if problem:
+            raise self.fail(field, problem)
+        return angle
 
     def angle_range(self, entry: dict, field: str) -> tuple[float, float] | None:
         if "range" in entry and "range_deg" in entry:
             raise self.fail(_join(field, "range"), "give either 'range' (rad) or 'range_deg', not both")
         for key, scale in (("range", 1.0), ("range_deg", math.pi / 180.0)):
             if key in entry:
-                lo, hi = self.pair(entry[key], _join(field, key))
-                if lo >= hi:
-                    raise self.fail(
-                        _join(field, key), f"minimum ({lo:g}) must be less than maximum ({hi:g})"
-                    )
-                return lo * scale, hi * scale
+                return self.range_pair(entry[key], _join(field, key), scale)
         return None
+
+    def range_pair(self, value: Any, field: str, scale: float) -> tuple[float, float]:
+        """A range of motion [minimum, maximum] in the file's unit, in rad (``scale`` converts)."""
+        lo, hi = self.pair(value, field)
+        if lo >= hi:
+            raise self.fail(field, f"minimum ({lo:g}) must be less than maximum ({hi:g})")
+        for k, angle in enumerate((lo * scale, hi * scale)):
+            problem = RULES["angle"].problem(angle)
+            if problem:
+                raise self.fail(f"{field}[{k}]", problem)
+        return lo * scale, hi * scale
 
     def entries(self, data: dict, key: str) -> list[tuple[str, dict]]:
         value = data.get(key, [])
@@ -398,11 +499,12 @@ class _Validator:
     def spec(self, data: dict) -> Spec:
         self.table(data, "", {"model", "segments"}, {"joints", "point_masses", "points", "forces", "muscles"})
         model = self.table(data["model"], "model", {"name"}, {"description", "gravity", "source"})
-        name = self.identifier(model["name"], "model.name")
+        name = self.model_name(model["name"], "model.name")
         description = self.string(model.get("description", ""), "model.description")
         gravity = self.number(model.get("gravity", STANDARD_GRAVITY), "model.gravity")
         if gravity < 0:
             raise self.fail("model.gravity", f"is a magnitude along -y and must be >= 0, got {gravity:g}")
+        gravity = self.quantity(gravity, "model.gravity", "gravity")
 
         names: dict[str, str] = {}
 
@@ -411,6 +513,9 @@ class _Validator:
                 raise self.fail(field, f"name '{name_}' is already used by {names[name_].removesuffix('.name')}")
             names[name_] = field
 
+        for key, limit in (("segments", MAX_SEGMENTS), ("joints", MAX_SEGMENTS), ("point_masses", MAX_ENTRIES),
+                           ("points", MAX_ENTRIES), ("forces", MAX_ENTRIES), ("muscles", MAX_ENTRIES)):
+            self.count(self.entries(data, key), key, limit, key.replace("_", " "))
         segments = tuple(self.segment(item, field, claim) for field, item in self.entries(data, "segments"))
         if not segments:
             raise self.fail("segments", "a model needs at least one segment")
@@ -452,6 +557,9 @@ class _Validator:
             validate_muscle(self, item, field, claim, segment_names, crossed)
             for field, item in self.entries(data, "muscles")
         )
+        if not joints and not muscles:
+            raise self.fail("segments", "the model has only its fixed base and nothing moves; add a moving segment "
+                                        "and the joint that connects it ([[segments]], [[joints]]), or a muscle")
         return Spec(self.file, name, description, gravity, segments, joints, point_masses, points, forces, muscles)
 
     def segment(self, item: Any, field: str, claim) -> Segment:
@@ -465,7 +573,7 @@ class _Validator:
         fixed = entry.get("fixed", False)
         if not isinstance(fixed, bool):
             raise self.fail(_join(field, "fixed"), f"must be true or false, got {_type_name(fixed)}")
-        length = self.positive(entry["length"], _join(field, "length"), "length")
+        length = self.quantity(entry["length"], _join(field, "length"), "length")
         if not fixed:
             for key in ("origin", "angle", "angle_deg"):
                 if key in entry:
@@ -476,15 +584,12 @@ class _Validator:
                 raise self.fail(_join(field, "mass"), "missing required field (a moving segment needs a mass)")
             if "width" not in entry and "inertia" not in entry:
                 raise self.fail(field, "give 'width' (for I = m (L² + w²)/12) or an explicit 'inertia'")
-        mass = self.positive(entry["mass"], _join(field, "mass"), "mass") if "mass" in entry else None
-        width = None
-        if "width" in entry:
-            width = self.number(entry["width"], _join(field, "width"))
-            if width < 0:
-                raise self.fail(_join(field, "width"), f"width must be >= 0, got {width:g}")
+        mass = self.quantity(entry["mass"], _join(field, "mass"), "mass") if "mass" in entry else None
+        width = self.quantity(entry["width"], _join(field, "width"), "width") if "width" in entry else None
         inertia = self.inertia(entry["inertia"], _join(field, "inertia")) if "inertia" in entry else None
         com = self.position(entry["com"], _join(field, "com")) if "com" in entry else None
         origin = self.pair(entry["origin"], _join(field, "origin")) if "origin" in entry else (0.0, 0.0)
+        self.coordinates(list(origin), _join(field, "origin"))
         angle = self.angle(entry, field, "angle", 0.0)
         source = self.string(entry.get("source", ""), _join(field, "source"))
         return Segment(name, length, mass, width, com, inertia, fixed, origin, angle, source)
@@ -505,7 +610,12 @@ class _Validator:
         if "axes" in entry:
             axes = entry["axes"]
             if not isinstance(axes, list) or any(a not in ("x", "y", "z") for a in axes):
-                raise self.fail(_join(field, "axes"), f"must be a list of \"x\", \"y\", \"z\", got {axes!r}")
+                raise self.fail(_join(field, "axes"), f"must be a list of \"x\", \"y\", \"z\", got {shown(axes)}")
+            for first, second in zip(axes, axes[1:]):
+                if first == second:
+                    raise self.fail(_join(field, "axes"), f"two consecutive rotations about the same axis "
+                                    f"({first}, {second}) are one rotation, and the mass matrix would be singular; "
+                                    "consecutive axes must differ (e.g. [\"z\", \"x\", \"y\"])")
         elif counts[kind] == 1:
             axes = ["z"]
         else:
@@ -527,7 +637,7 @@ class _Validator:
         if "coordinates" in entry:
             names = entry["coordinates"]
             if not isinstance(names, list) or len(names) != n:
-                raise self.fail(_join(field, "coordinates"), f"must list {n} coordinate names, got {names!r}")
+                raise self.fail(_join(field, "coordinates"), f"must list {n} coordinate names, got {shown(names)}")
             names = [self.identifier(c, f"{_join(field, 'coordinates')}[{k}]") for k, c in enumerate(names)]
         elif n == 1:
             names = [name]
@@ -551,14 +661,13 @@ class _Validator:
         if "limit_stiffness" in entry:
             if any(r is None for r in ranges):
                 raise self.fail(_join(field, "limit_stiffness"), "a joint limit needs a range of motion for every axis")
+            transition = math.radians(self.positive(entry.get("limit_transition_deg", 2.0),
+                                                    _join(field, "limit_transition_deg"), "limit transition"))
             limit = JointLimit(
-                self.positive(entry["limit_stiffness"], _join(field, "limit_stiffness"), "limit stiffness"),
-                self.number(entry.get("limit_damping", 0.0), _join(field, "limit_damping")),
-                math.radians(self.positive(entry.get("limit_transition_deg", 2.0), _join(field, "limit_transition_deg"),
-                                           "limit transition")),
+                self.quantity(entry["limit_stiffness"], _join(field, "limit_stiffness"), "limit_stiffness"),
+                self.quantity(entry.get("limit_damping", 0.0), _join(field, "limit_damping"), "limit_damping"),
+                self.quantity(transition, _join(field, "limit_transition_deg"), "limit_transition"),
             )
-            if limit.damping < 0:
-                raise self.fail(_join(field, "limit_damping"), f"must be >= 0, got {limit.damping:g}")
         elif "limit_damping" in entry or "limit_transition_deg" in entry:
             raise self.fail(_join(field, "limit_stiffness"), "missing: limit_damping and limit_transition_deg need it")
         source = self.string(entry.get("source", ""), _join(field, "source"))
@@ -574,8 +683,9 @@ class _Validator:
             if key in entry:
                 values = entry[key]
                 if not isinstance(values, list) or len(values) != n:
-                    raise self.fail(_join(field, key), f"must list {n} angles, one per axis, got {values!r}")
-                return [self.number(v, f"{_join(field, key)}[{k}]") * scale for k, v in enumerate(values)]
+                    raise self.fail(_join(field, key), f"must list {n} angles, one per axis, got {shown(values)}")
+                return [self.quantity(v * scale if isinstance(v, (int, float)) and not isinstance(v, bool) else v,
+                                      f"{_join(field, key)}[{k}]", "angle") for k, v in enumerate(values)]
         return [0.0] * n
 
     def per_axis_ranges(self, entry: dict, field: str, n: int) -> list[tuple[float, float] | None]:
@@ -588,13 +698,7 @@ class _Validator:
                 values = entry[key]
                 if not isinstance(values, list) or len(values) != n:
                     raise self.fail(_join(field, key), f"must list {n} [minimum, maximum] pairs, one per axis")
-                ranges = []
-                for k, value in enumerate(values):
-                    lo, hi = self.pair(value, f"{_join(field, key)}[{k}]")
-                    if lo >= hi:
-                        raise self.fail(f"{_join(field, key)}[{k}]", f"minimum ({lo:g}) must be less than maximum ({hi:g})")
-                    ranges.append((lo * scale, hi * scale))
-                return ranges
+                return [self.range_pair(value, f"{_join(field, key)}[{k}]", scale) for k, value in enumerate(values)]
         return [None] * n
 
     def tree_order(self, joints: tuple[Joint, ...], segments: tuple[Segment, ...]) -> tuple[Joint, ...]:
@@ -641,7 +745,7 @@ class _Validator:
         segment = self.identifier(entry["segment"], _join(field, "segment"))
         if segment not in segment_names:
             raise self.fail(_join(field, "segment"), f"no segment named '{segment}'")
-        mass = self.positive(entry["mass"], _join(field, "mass"), "mass")
+        mass = self.quantity(entry["mass"], _join(field, "mass"), "mass")
         position = self.position(entry["position"], _join(field, "position"))
         return PointMass(name, segment, mass, position, self.string(entry.get("source", ""), _join(field, "source")))
 
@@ -679,5 +783,5 @@ def _type_name(value: Any) -> str:
 def _closest(key: str, allowed: set[str]) -> str | None:
     import difflib
 
-    matches = difflib.get_close_matches(key, sorted(allowed), n=1, cutoff=0.6)
+    matches = difflib.get_close_matches(key[:MAX_NAME_LENGTH], sorted(allowed), n=1, cutoff=0.6)
     return matches[0] if matches else None

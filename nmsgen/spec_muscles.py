@@ -9,6 +9,12 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 from .muscle.parameter_sets import DEFAULT_SET, FIBER_SETS
+from .parameters import check_relations
+
+#: Limits (README, "Limits"): a degree-300 polynomial or a 10,000-point path is no muscle.
+MAX_POLYNOMIAL_DEGREE = 10
+MAX_VIA_POINTS = 100
+MAX_FIBER_POPULATIONS = 10
 
 #: The chapter's property sets (Brown & Loeb 2000, section 3.3) as component switches.
 PROPERTY_SETS: dict[str, dict[str, Any]] = {
@@ -113,12 +119,12 @@ def validate_muscle(v, item: Any, field: str, claim, segments: set[str], crossed
                     _MUSCLE_KEYS)
     name = v.identifier(entry["name"], f"{field}.name")
     claim(name, f"{field}.name")
-    force = v.positive(entry["max_isometric_force"], f"{field}.max_isometric_force", "max isometric force F0")
-    optimal = v.positive(entry["optimal_fascicle_length"], f"{field}.optimal_fascicle_length", "optimal fascicle length L0")
-    maximal = v.positive(entry["max_fascicle_length"], f"{field}.max_fascicle_length", "max fascicle length Lmax")
-    if maximal < optimal:
-        raise v.fail(f"{field}.max_fascicle_length",
-                     f"Lmax ({maximal:g} m) must not be shorter than L0 ({optimal:g} m)")
+    force = v.quantity(entry["max_isometric_force"], f"{field}.max_isometric_force", "max_isometric_force")
+    optimal = v.quantity(entry["optimal_fascicle_length"], f"{field}.optimal_fascicle_length", "optimal_fascicle_length")
+    maximal = v.quantity(entry["max_fascicle_length"], f"{field}.max_fascicle_length", "max_fascicle_length")
+    relation = check_relations({"m.optimal_fascicle_length": optimal, "m.max_fascicle_length": maximal})
+    if relation:
+        raise v.fail(f"{field}.max_fascicle_length", relation[1])
     switches = dict(PROPERTY_SETS["III"])
     if "properties" in entry:
         preset = v.string(entry["properties"], f"{field}.properties")
@@ -143,17 +149,19 @@ def validate_muscle(v, item: Any, field: str, claim, segments: set[str], crossed
     if tendon == "none":
         for key in ("tendon_length", "junction_mass"):
             if key in entry:
-                raise v.fail(f"{field}.{key}", "a muscle without tendon has no tendon length or junction mass")
+                raise v.fail(f"{field}.{key}", "a muscle without tendon has no tendon length or junction mass; "
+                                               "add tendon = \"rigid\" (or \"compliant\", with junction_mass) "
+                                               "to give it one")
     else:
         if "tendon_length" not in entry:
             raise v.fail(f"{field}.tendon_length", f"missing required field (tendon = \"{tendon}\")")
-        tendon_length = v.positive(entry["tendon_length"], f"{field}.tendon_length", "tendon length L0T")
+        tendon_length = v.quantity(entry["tendon_length"], f"{field}.tendon_length", "tendon_length")
     junction_mass = 0.0
     if tendon == "compliant":
         if "junction_mass" not in entry:
             raise v.fail(f"{field}.junction_mass", "missing required field (a compliant tendon needs the lumped "
                                                    "fascicle-tendon junction mass for stability)")
-        junction_mass = v.positive(entry["junction_mass"], f"{field}.junction_mass", "junction mass")
+        junction_mass = v.quantity(entry["junction_mass"], f"{field}.junction_mass", "junction_mass")
     elif "junction_mass" in entry:
         raise v.fail(f"{field}.junction_mass", "only a compliant tendon has a junction mass")
 
@@ -185,19 +193,24 @@ def validate_muscle(v, item: Any, field: str, claim, segments: set[str], crossed
                              f"the muscle does not cross joint '{joint}': between '{origin}' and '{insertion}' "
                              f"it crosses {', '.join(joints) or 'no joint'}")
         if geometry == "moment_arms":
-            moment_arms = tuple((j, v.number(r, f"{field}.moment_arms.{j}")) for j, r in table.items())
+            moment_arms = tuple((j, v.quantity(r, f"{field}.moment_arms.{j}", "moment_arm")) for j, r in table.items())
         else:
             rows = []
             for joint, coefficients in table.items():
+                where = f"{field}.moment_arm_polynomials.{joint}"
                 if not isinstance(coefficients, list) or not coefficients:
-                    raise v.fail(f"{field}.moment_arm_polynomials.{joint}", "must be a non-empty list of coefficients")
-                rows.append((joint, tuple(v.number(c, f"{field}.moment_arm_polynomials.{joint}[{k}]")
+                    raise v.fail(where, "must be a non-empty list of coefficients")
+                if len(coefficients) > MAX_POLYNOMIAL_DEGREE + 1:
+                    raise v.fail(where, f"a moment-arm polynomial may have degree at most {MAX_POLYNOMIAL_DEGREE} "
+                                        f"({MAX_POLYNOMIAL_DEGREE + 1} coefficients), got {len(coefficients)} coefficients")
+                rows.append((joint, tuple(v.quantity(c, f"{where}[{k}]", "polynomial")
                                           for k, c in enumerate(coefficients))))
             polynomials = tuple(rows)
     elif geometry == "path":
         points = entry["path"]
         if not isinstance(points, list) or len(points) < 2:
             raise v.fail(f"{field}.path", "must list at least two attachment points (origin ... insertion)")
+        v.count(points, f"{field}.path", MAX_VIA_POINTS, "via points")
         via = []
         for k, point in enumerate(points):
             where = f"{field}.path[{k}]"
@@ -225,13 +238,18 @@ def validate_muscle(v, item: Any, field: str, claim, segments: set[str], crossed
     if geometry == "path":
         for key in ("initial_fascicle_length", "path_length"):
             if key in entry:
-                raise v.fail(f"{field}.{key}", "a via-point path has its own length; give the tendon_length instead")
+                raise v.fail(f"{field}.{key}", "a via-point path has its own length; give tendon = \"rigid\" (or "
+                                               "\"compliant\") and the tendon_length instead, which sets the fascicle")
+        if tendon == "none" and "tendon" not in entry and "properties" not in entry:
+            raise v.fail(f"{field}.tendon", "missing: say what part of the via-point path is fascicle: "
+                                            "tendon = \"rigid\" (or \"compliant\") with tendon_length (m), or "
+                                            "tendon = \"none\" to make the whole path fascicle")
     else:
         if "initial_fascicle_length" in entry:
-            initial_length = v.positive(entry["initial_fascicle_length"], f"{field}.initial_fascicle_length",
-                                        "initial fascicle length")
+            initial_length = v.quantity(entry["initial_fascicle_length"], f"{field}.initial_fascicle_length",
+                                        "initial_fascicle_length")
         elif "path_length" in entry:
-            path_length = v.positive(entry["path_length"], f"{field}.path_length", "path length")
+            path_length = v.quantity(entry["path_length"], f"{field}.path_length", "path_length")
         else:
             raise v.fail(f"{field}.initial_fascicle_length",
                          "missing: give initial_fascicle_length (in L0) or path_length (m) at the initial posture")
@@ -263,34 +281,30 @@ def _overrides(v, value: Any, field: str) -> tuple[tuple[str, float], ...]:
     for key in table:
         if key not in known:
             raise v.fail(f"{field}.{key}", f"unknown muscle parameter; known: {', '.join(sorted(known))}")
-    return tuple(sorted((key, v.number(number, f"{field}.{key}")) for key, number in table.items()))
+    return tuple(sorted((key, v.quantity(number, f"{field}.{key}", key)) for key, number in table.items()))
 
 
 def _activation(v, value: Any, field: str) -> Activation:
     if not isinstance(value, dict):
-        level = v.number(value, field)
-        if not 0.0 <= level <= 1.0:
-            raise v.fail(field, f"activation must lie in [0, 1], got {level:g}")
-        return Activation("constant", level)
+        return Activation("constant", v.quantity(value, field, "activation"))
     table = v.table(value, field, {"type"}, {"initial", "rise_time", "fall_time"})
     kind = v.string(table["type"], f"{field}.type")
     if kind not in ACTIVATION_KINDS[1:]:
         raise v.fail(f"{field}.type", f"unknown activation type '{kind}'; choose from input, first_order, "
                                       "virtual_muscle (or give a number for a constant activation)")
-    initial = v.number(table.get("initial", 0.0), f"{field}.initial")
-    if not 0.0 <= initial <= 1.0:
-        raise v.fail(f"{field}.initial", f"activation must lie in [0, 1], got {initial:g}")
+    initial = v.quantity(table.get("initial", 0.0), f"{field}.initial", "activation")
     for key in ("rise_time", "fall_time"):
         if key in table and kind != "first_order":
             raise v.fail(f"{field}.{key}", "only a first_order activation has rise and fall times")
-    rise = v.positive(table.get("rise_time", 0.030), f"{field}.rise_time", "rise time")
-    fall = v.positive(table.get("fall_time", 0.150), f"{field}.fall_time", "fall time")
+    rise = v.quantity(table.get("rise_time", 0.030), f"{field}.rise_time", "rise_time")
+    fall = v.quantity(table.get("fall_time", 0.150), f"{field}.fall_time", "fall_time")
     return Activation(kind, initial, rise, fall)
 
 
 def _fibers(v, value: Any, field: str, default_set: str, overrides) -> tuple[FiberPopulation, ...]:
     if not isinstance(value, list) or not value:
         raise v.fail(field, "must be a non-empty array of tables ([[muscles.fibers]])")
+    v.count(value, field, MAX_FIBER_POPULATIONS, "fiber populations")
     populations, names = [], set()
     for k, item in enumerate(value):
         where = f"{field}[{k}]"
@@ -302,7 +316,7 @@ def _fibers(v, value: Any, field: str, default_set: str, overrides) -> tuple[Fib
         parameter_set = v.string(table.get("parameter_set", default_set), f"{where}.parameter_set")
         if parameter_set not in FIBER_SETS:
             raise v.fail(f"{where}.parameter_set", f"unknown parameter set '{parameter_set}'; choose from {', '.join(FIBER_SETS)}")
-        fraction = v.positive(table["fraction"], f"{where}.fraction", "PCSA fraction")
+        fraction = v.quantity(table["fraction"], f"{where}.fraction", "fraction")
         own = _overrides(v, table.get("overrides", {}), f"{where}.overrides")
         merged = tuple(sorted(dict(overrides, **dict(own)).items()))
         populations.append(FiberPopulation(name, parameter_set, fraction,

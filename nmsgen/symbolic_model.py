@@ -15,11 +15,12 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Mapping
 
+import numpy as np
 import sympy
 
 from . import kane, recursive
 from .conventions import FORCE_COMPONENTS, TORQUE_SUFFIX
-from .errors import ModelError
+from .errors import ModelError, SpecError
 from .kinematics import Arm, Tree, WorldPoint, jacobian, position, velocity
 from .muscle import assembly
 from .parameters import ModelSymbol, Parameter, ParameterTable, subscripted
@@ -122,14 +123,74 @@ def load(path: str | Path) -> SymbolicModel:
     return derive(load_spec(path))
 
 
+#: The initial fascicle lengths a muscle may start at: at least this many L0 and at most this
+#: many Lmax. Far outside the force-length curve's working range (about 0.5-1.7 L0) there is
+#: no muscle, only a mistake in the spec.
+INITIAL_FASCICLE_RANGE = (0.1, 3.0)
+
+
 def derive(spec: Spec) -> SymbolicModel:
     """Derive the equations of motion of ``spec`` by Kane's method: term by term for planar
-    models (:mod:`nmsgen.kane`), with SymPy's ``KanesMethod`` for spatial ones (:mod:`nmsgen.spatial`)."""
+    models (:mod:`nmsgen.kane`), with SymPy's ``KanesMethod`` for spatial ones (:mod:`nmsgen.spatial`).
+
+    The result is checked at the spec's initial state: a singular mass matrix or a non-finite
+    derivative raises :class:`~nmsgen.errors.SpecError` naming the likely field."""
     if spec.spatial:
         from .spatial import derive_spatial
 
-        return derive_spatial(spec)
-    return _Derivation(spec).model()
+        model = derive_spatial(spec)
+    else:
+        model = _Derivation(spec).model()
+    check_initial_state(model)
+    return model
+
+
+def _initial_values(model: SymbolicModel) -> dict[sympy.Symbol, sympy.Expr]:
+    """Numbers for every symbol at the spec's initial state: default parameters, zero inputs."""
+    values = {p.symbol: sympy.Float(p.default) for p in model.parameters}
+    states = model.coordinates + model.speeds + model.muscle_states
+    values.update({x: sympy.Float(v) for x, v in zip(states, model.initial_state())})
+    values.update({r: sympy.S.Zero for r in model.inputs})
+    return values
+
+
+def _number(expression: sympy.Expr, values: dict) -> float:
+    try:
+        return float(expression.xreplace(values).evalf())
+    except (TypeError, ValueError, OverflowError):  # a complex number or an unevaluated function
+        return math.nan
+
+
+def check_initial_state(model: SymbolicModel) -> None:
+    """Evaluate the muscle forces, M, f and the muscle-state rates at the initial state; raise a
+    :class:`SpecError` naming the likely field when one is not finite or M is singular."""
+    spec = model.spec
+    values = _initial_values(model)
+    for index, (symbol, expression) in enumerate(model.muscle_forces.items()):
+        force = _number(expression, values)
+        if not math.isfinite(force):
+            raise SpecError(spec.file, f"muscles[{index}] ({spec.muscles[index].name})",
+                            "the muscle force is not finite at the initial state; check its lengths and overrides")
+        values[symbol] = sympy.Float(force)
+    n = len(model.coordinates)
+    mass = np.array([[_number(model.mass_matrix[i, j], values) for j in range(n)] for i in range(n)])
+    forcing = np.array([_number(model.forcing[i], values) for i in range(n)])
+    if not np.isfinite(mass).all():
+        raise SpecError(spec.file, "segments", "the mass matrix is not finite at the initial state; "
+                                               "check the masses, inertias and lengths")
+    try:
+        accelerations = np.linalg.solve(mass, forcing) if n and np.linalg.cholesky(mass) is not None else forcing
+    except np.linalg.LinAlgError:
+        raise SpecError(spec.file, "segments", "the mass matrix is singular (not positive definite) at the initial "
+                                               "state; check the masses, inertias and joint axes") from None
+    for name, value in zip(model.joint_names, accelerations):
+        if not math.isfinite(value):
+            raise SpecError(spec.file, "joints", f"the acceleration of coordinate '{name}' is not finite at the "
+                                                 "initial state; check gravity, joint limits and the muscles crossing it")
+    for symbol, rate in zip(model.muscle_states, model.muscle_state_rates):
+        if not math.isfinite(_number(rate, values)):
+            raise SpecError(spec.file, "muscles", f"the rate of muscle state '{symbol.name}' is not finite at the "
+                                                  "initial state; check that muscle's parameters and overrides")
 
 
 def muscles_and_generalized_forces(derivation, spec: Spec, torques: tuple[sympy.Expr, ...]):
@@ -142,6 +203,7 @@ def muscles_and_generalized_forces(derivation, spec: Spec, torques: tuple[sympy.
             muscles[muscle.name] = assembly.build(muscle, derivation)
         except (assembly.InitialStateError, KeyError) as error:
             raise ModelError(f"{spec.file}: muscles[{index}] ({muscle.name}): {error.args[0]}") from None
+        check_initial_fascicle(spec, index, muscles[muscle.name], derivation)
     forces = {ModelSymbol(f"{name}.force", subscripted("F", name)): m.force for name, m in muscles.items()}
     limits = limit_torques(derivation, spec)
     generalized = [
@@ -149,6 +211,29 @@ def muscles_and_generalized_forces(derivation, spec: Spec, torques: tuple[sympy.
         for i, torque in enumerate(torques)
     ]
     return muscles, forces, generalized
+
+
+def check_initial_fascicle(spec: Spec, index: int, model: assembly.MusculotendonModel, derivation) -> None:
+    """Refuse a muscle whose fascicle starts outside :data:`INITIAL_FASCICLE_RANGE` (in L0), saying
+    why (the whole via-point path counted as fascicle, a tendon as long as the path, ...)."""
+    muscle = spec.muscles[index]
+    at_start = {state: sympy.Float(value) for state, value in zip(model.states, model.initial)}
+    fascicle = derivation.at_initial_state(sympy.sympify(model.outputs["fascicle_length"]).xreplace(at_start))
+    path = derivation.at_initial_state(sympy.sympify(model.outputs["path_length"]).xreplace(at_start))
+    L0, Lmax = muscle.optimal_fascicle_length, muscle.max_fascicle_length
+    low, high = INITIAL_FASCICLE_RANGE
+    if low * L0 <= fascicle <= high * Lmax:
+        return
+    problem = (f"at the initial posture the fascicle is {fascicle:.4g} m = {fascicle / L0:.3g} L0, outside the "
+               f"plausible {low:g} L0 to {high:g} Lmax ({low * L0:.4g} to {high * Lmax:.4g} m)")
+    if muscle.geometry == "path" and muscle.tendon == "none":
+        hint = (f"the whole {path:.4g} m via-point path is fascicle (tendon = \"none\"); give tendon = \"rigid\" and "
+                f"tendon_length = {path - L0:.4g} m for a fascicle at L0")
+    elif muscle.tendon != "none" and fascicle / L0 < low:
+        hint = f"the tendon ({muscle.tendon_length:.4g} m) takes up almost the whole path ({path:.4g} m); shorten it"
+    else:
+        hint = "check tendon_length, initial_fascicle_length or path_length"
+    raise SpecError(spec.file, f"muscles[{index}] ({muscle.name})", f"{problem}: {hint}")
 
 
 def limit_torques(derivation, spec: Spec) -> list[sympy.Expr]:
