@@ -62,7 +62,7 @@ class CompiledModel:
         elif fold_parameters is not False:
             folded = tuple(float(v) for v in fold_parameters)
         functions = module.build_functions(folded)
-        return cls(
+        model = cls(
             name=module.NAME,
             coordinates=tuple(module.COORDINATES),
             inputs=tuple(module.INPUTS),
@@ -77,6 +77,17 @@ class CompiledModel:
             muscles=MappingProxyType({k: tuple(v) for k, v in module.MUSCLES.items()}),
             equilibrium_states=tuple(module.EQUILIBRIUM_STATES),
         )
+        model.check_initial_dynamics()
+        return model
+
+    def check_initial_dynamics(self) -> None:
+        """Raise :class:`~nmsgen.errors.ModelError` naming the first state whose derivative is not
+        finite at the initial state (default parameters, zero inputs): no simulation could start."""
+        rates = self.forward_dynamics(np.array(self.initial_state))
+        for name, rate in zip(self.state_names, rates):
+            if not np.isfinite(rate):
+                raise ModelError(f"model '{self.name}': the derivative of {name} is {rate} at the initial state; "
+                                 "check the parameters it depends on (lengths, masses, muscle overrides)")
 
     @classmethod
     def from_source(cls, source: str, fold_parameters: bool | Sequence[float] = False) -> "CompiledModel":

@@ -339,7 +339,7 @@ class _Validator:
     def labelled(self, item: Any, field: str) -> str:
         """``field`` with the entry's name, when it has a valid one: ``joints[1] (knee)``."""
         name = item.get("name") if isinstance(item, dict) else None
-        return f"{field} ({name})" if isinstance(name, str) and _IDENTIFIER.match(name) else field
+        return f"{field} ({name})" if isinstance(name, str) and _is_name(name) else field
 
     def table(self, value: Any, field: str, required: set[str], optional: set[str]) -> dict:
         if not isinstance(value, dict):
@@ -349,7 +349,7 @@ class _Validator:
             if key not in allowed:
                 hint = _closest(key, allowed)
                 raise self.fail(
-                    _join(field, key if _IDENTIFIER.fullmatch(key) and len(key) <= MAX_NAME_LENGTH else shown(key)),
+                    _join(field, key if _is_name(key) else shown(key)),
                     "unknown key" + (f" (did you mean '{hint}'?)" if hint else "")
                     + f"; allowed: {', '.join(sorted(allowed))}",
                 )
@@ -415,7 +415,7 @@ class _Validator:
         if len(name) > MAX_NAME_LENGTH:
             raise self.fail(field, f"{shown(name)} is {len(name)} characters long; a name may have at most "
                                    f"{MAX_NAME_LENGTH}")
-        if not _IDENTIFIER.fullmatch(name) or "__" in name:
+        if not _is_name(name):
             raise self.fail(field, f"{shown(name)} is not a valid name (an ASCII letter, then letters, digits and "
                                    "single underscores)")
         return name
@@ -769,6 +769,11 @@ class _Validator:
         if point not in point_names:
             raise self.fail(_join(field, "point"), f"no named point '{point}' (declare it under [[points]])")
         return PointForce(name, point, self.string(entry.get("source", ""), _join(field, "source")))
+
+
+def _is_name(text: str) -> bool:
+    """A valid name (see :meth:`_Validator.identifier`)."""
+    return len(text) <= MAX_NAME_LENGTH and _IDENTIFIER.fullmatch(text) is not None and "__" not in text
 
 
 def _join(field: str, key: str) -> str:

@@ -161,25 +161,37 @@ def _number(expression: sympy.Expr, values: dict) -> float:
         return math.nan
 
 
+def _finite_in_double(expression: sympy.Expr, values: dict) -> bool:
+    """Whether ``expression`` and every exponential or non-integer power in it is finite in
+    double precision at ``values`` (SymPy's own numbers do not overflow, the generated code's do)."""
+    expression = sympy.sympify(expression)
+    parts = [a for a in expression.atoms(sympy.exp, sympy.Pow) if not (a.is_Pow and a.exp.is_Integer)]
+    return all(math.isfinite(_number(part, values)) for part in [expression] + parts)
+
+
 def check_initial_state(model: SymbolicModel) -> None:
-    """Evaluate the muscle forces, M, f and the muscle-state rates at the initial state; raise a
-    :class:`SpecError` naming the likely field when one is not finite or M is singular."""
+    """Evaluate the muscle forces, M, f and the muscle-state rates at the initial state (in double
+    precision, as the generated code will); raise a :class:`SpecError` naming the likely field
+    when one is not finite or M is singular."""
     spec = model.spec
     values = _initial_values(model)
     for index, (symbol, expression) in enumerate(model.muscle_forces.items()):
-        force = _number(expression, values)
-        if not math.isfinite(force):
+        if not _finite_in_double(expression, values):
             raise SpecError(spec.file, f"muscles[{index}] ({spec.muscles[index].name})",
-                            "the muscle force is not finite at the initial state; check its lengths and overrides")
-        values[symbol] = sympy.Float(force)
+                            "the muscle force is not finite at the initial state (it overflows in double precision); "
+                            "check its lengths and overrides")
+        values[symbol] = sympy.Float(_number(expression, values))
     n = len(model.coordinates)
     mass = np.array([[_number(model.mass_matrix[i, j], values) for j in range(n)] for i in range(n)])
-    forcing = np.array([_number(model.forcing[i], values) for i in range(n)])
+    forcing = np.array([_number(model.forcing[i], values) if _finite_in_double(model.forcing[i], values) else math.nan
+                        for i in range(n)])
     if not np.isfinite(mass).all():
         raise SpecError(spec.file, "segments", "the mass matrix is not finite at the initial state; "
                                                "check the masses, inertias and lengths")
     try:
-        accelerations = np.linalg.solve(mass, forcing) if n and np.linalg.cholesky(mass) is not None else forcing
+        if n:
+            np.linalg.cholesky(mass)  # M is symmetric positive definite, or the tree is degenerate
+        accelerations = np.linalg.solve(mass, forcing) if n else forcing
     except np.linalg.LinAlgError:
         raise SpecError(spec.file, "segments", "the mass matrix is singular (not positive definite) at the initial "
                                                "state; check the masses, inertias and joint axes") from None
@@ -188,7 +200,7 @@ def check_initial_state(model: SymbolicModel) -> None:
             raise SpecError(spec.file, "joints", f"the acceleration of coordinate '{name}' is not finite at the "
                                                  "initial state; check gravity, joint limits and the muscles crossing it")
     for symbol, rate in zip(model.muscle_states, model.muscle_state_rates):
-        if not math.isfinite(_number(rate, values)):
+        if not _finite_in_double(rate, values):
             raise SpecError(spec.file, "muscles", f"the rate of muscle state '{symbol.name}' is not finite at the "
                                                   "initial state; check that muscle's parameters and overrides")
 
@@ -230,7 +242,7 @@ def check_initial_fascicle(spec: Spec, index: int, model: assembly.Musculotendon
         hint = (f"the whole {path:.4g} m via-point path is fascicle (tendon = \"none\"); give tendon = \"rigid\" and "
                 f"tendon_length = {path - L0:.4g} m for a fascicle at L0")
     elif muscle.tendon != "none" and fascicle / L0 < low:
-        hint = f"the tendon ({muscle.tendon_length:.4g} m) takes up almost the whole path ({path:.4g} m); shorten it"
+        hint = f"the tendon ({muscle.tendon_length:.4g} m) leaves (almost) nothing of the path ({path:.4g} m) to the fascicle; shorten it"
     else:
         hint = "check tendon_length, initial_fascicle_length or path_length"
     raise SpecError(spec.file, f"muscles[{index}] ({muscle.name})", f"{problem}: {hint}")

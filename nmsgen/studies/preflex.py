@@ -154,7 +154,8 @@ def solve_patterns(variant: Variant) -> None:
     for pattern in PATTERNS:
         fixed, direction = _pattern_form(pattern)
         at_fixed = _static_torques(model, x0, fixed, {})
-        slope = _static_torques(model, x0, {m: fixed[m] + direction[m] for m in fixed}, {}) - at_fixed
+        step = 0.1  # a probe that keeps every activation in [0, 1]; the static torques are linear in them
+        slope = (_static_torques(model, x0, {m: fixed[m] + step * direction[m] for m in fixed}, {}) - at_fixed) / step
         s = float(np.linalg.lstsq(slope[:, None], needed - at_fixed, rcond=None)[0][0])
         activations = {m: fixed[m] + s * direction[m] for m in fixed}
         variant.activations[pattern] = activations
