@@ -358,21 +358,25 @@ class _Validator:
                 raise self.fail(_join(field, key), "missing required field")
         return value
 
-    def number(self, value: Any, field: str) -> float:
+    def real(self, value: Any, field: str) -> float:
+        """A TOML integer or float as a float (possibly infinite or NaN)."""
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.fail(field, f"must be a number, got {_type_name(value)}")
         try:
-            number = float(value)
+            return float(value)
         except OverflowError:
             raise self.fail(field, f"must be finite, got an integer of {len(str(abs(value)))} digits") from None
+
+    def number(self, value: Any, field: str) -> float:
+        number = self.real(value, field)
         if not math.isfinite(number):
             raise self.fail(field, f"must be finite, got {value}")
         return number
 
     def quantity(self, value: Any, field: str, kind: str) -> float:
         """A number obeying the rule of ``kind`` (:data:`nmsgen.parameters.RULES`), the same
-        rule ``--set`` and parameter vectors are checked with."""
-        number = self.number(value, field)
+        rule ``--set`` and parameter vectors are checked with, in the same words."""
+        number = self.real(value, field)
         problem = RULES[kind].problem(number)
         if problem:
             raise self.fail(field, problem)

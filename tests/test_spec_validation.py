@@ -2,11 +2,12 @@
 from __future__ import annotations
 
 import math
+import re
 
 import pytest
 
 import nmsgen
-from nmsgen.errors import SpecError
+from nmsgen.errors import NmsgenError, SpecError
 from nmsgen.models import bundled_names, bundled_spec
 
 GOOD = """
@@ -189,3 +190,140 @@ def test_bad_muscle_spec_names_file_field_and_problem(text, field, problem):
         nmsgen.parse_spec(text, "bad.toml")
     assert caught.value.field == field
     assert problem in caught.value.problem
+
+
+# --------------------------------------------------------------------------- via-point muscles (finding 4)
+
+PATH_MUSCLE = GOOD + """
+[[muscles]]
+name = "flexor"
+max_isometric_force = 1000.0
+optimal_fascicle_length = 0.1
+max_fascicle_length = 0.13
+activation = 0.1
+path = [ { segment = "base", position = [0.0, 0.3] }, { segment = "upper", position = [0.4, 0.0] } ]
+"""
+
+
+def test_a_path_muscle_must_say_what_part_of_its_path_is_fascicle():
+    with pytest.raises(SpecError) as caught:
+        nmsgen.parse_spec(PATH_MUSCLE, "path.toml")
+    assert caught.value.field == "muscles[0] (flexor).tendon"
+    assert 'tendon = "rigid"' in caught.value.problem and "tendon_length" in caught.value.problem
+
+
+def test_a_tendon_length_without_a_tendon_says_that_a_tendon_is_needed():
+    text = PATH_MUSCLE.replace("activation = 0.1\npath", "activation = 0.1\ntendon_length = 0.3\npath")
+    with pytest.raises(SpecError) as caught:
+        nmsgen.parse_spec(text, "path.toml")
+    assert caught.value.field == "muscles[0] (flexor).tendon_length"
+    assert 'add tendon = "rigid"' in caught.value.problem
+
+
+def test_a_whole_path_of_fascicle_is_refused_with_the_tendon_length_that_fixes_it():
+    # Base at the origin, hip angle 10°: the insertion is 0.4 m along the upper segment.
+    hip = math.radians(10)
+    insertion = (0.2 + 0.4 * math.cos(hip), 0.4 * math.sin(hip))
+    path = math.hypot(insertion[0] - 0.0, insertion[1] - 0.3)
+    text = PATH_MUSCLE.replace("activation = 0.1\npath", 'activation = 0.1\ntendon = "none"\npath')
+    with pytest.raises(SpecError) as caught:
+        nmsgen.derive(nmsgen.parse_spec(text, "path.toml"))
+    assert caught.value.field == "muscles[0] (flexor)"
+    assert f"the whole {path:.4g} m via-point path is fascicle" in caught.value.problem
+    assert f"tendon_length = {path - 0.1:.4g} m" in caught.value.problem
+    # The suggested tendon puts the fascicle at L0.
+    fixed = text.replace('tendon = "none"', f'tendon = "rigid"\ntendon_length = {path - 0.1!r}')
+    model = nmsgen.derive(nmsgen.parse_spec(fixed, "path.toml")).compile()
+    assert model.muscle("flexor", model.initial_state)["fascicle_length"] == pytest.approx(0.1, rel=1e-9)
+
+
+# --------------------------------------------------------------------------- one rule for spec and overrides (finding 5)
+
+@pytest.fixture(scope="module")
+def arm():
+    return nmsgen.derive(nmsgen.load_spec(bundled_spec("chapter_arm"))).compile()
+
+
+@pytest.mark.parametrize("name, value, field", [
+    ("upper_arm.mass", -1.0, "mass"), ("upper_arm.mass", 0.0, "mass"), ("upper_arm.length", 0.0, "length"),
+    ("upper_arm.length", 1e-300, "length"), ("upper_arm.mass", math.nan, "mass"), ("gravity", 1e308, "gravity"),
+    ("upper_arm.width", -0.1, "width"),
+])
+def test_an_override_breaks_the_same_rule_with_the_same_words_as_the_spec(arm, name, value, field):
+    spec_text = open(bundled_spec("chapter_arm"), encoding="utf-8").read()
+    start = spec_text.index(f'name = "{name.partition(".")[0]}"') if "." in name else 0
+    line = re.compile(rf"^{field} = .*$", re.MULTILINE).search(spec_text, start)
+    text = spec_text[:line.start()] + f"{field} = {'nan' if math.isnan(value) else repr(value)}" + spec_text[line.end():]
+    with pytest.raises(SpecError) as in_spec:
+        nmsgen.parse_spec(text, "arm.toml")
+    with pytest.raises(NmsgenError) as in_override:
+        arm.parameter_vector({name: value})
+    assert str(in_override.value).endswith(f": {in_spec.value.problem}")
+
+
+@pytest.mark.parametrize("assignment, message", [
+    ("upper_arm.mass=-1", "--set upper_arm.mass=-1: mass must be positive, got -1"),
+    ("forearm.length=0", "--set forearm.length=0: length must be positive, got 0"),
+    ("elbow.angle=nan", "--set elbow.angle=nan: angle must be finite, got nan"),
+    ("elbow.speed=inf", "--set elbow.speed=inf: speed must be finite, got inf"),
+])
+def test_set_is_validated_and_names_the_option(assignment, message, capsys, tmp_path):
+    from nmsgen.cli import main
+
+    output = tmp_path / "run.csv"
+    assert main(["simulate", str(bundled_spec("chapter_arm")), "--duration", "0.01", "--output-step", "0.01",
+                 "--set", assignment, "-o", str(output)]) == 2
+    assert capsys.readouterr().err.strip() == f"nmsgen: error: {message}"
+    assert not output.exists()
+
+
+@pytest.mark.parametrize("name, value, problem", [
+    ("shoulder_flexor.max_isometric_force", -100.0, "max isometric force F0 must be positive"),
+    ("shoulder_flexor.optimal_fascicle_length", 0.0, "optimal fascicle length L0 must be positive"),
+    ("shoulder_flexor.path_length", -0.2, "path length must be positive"),
+    ("shoulder_flexor.omega", 0.0, "omega must be positive"),
+    ("shoulder_flexor.Vmax", 0.0, "must be negative"),
+    ("shoulder_flexor.activation", 1.7, "activation must lie in [0, 1], got 1.7"),
+    ("shoulder_flexor.max_fascicle_length", 0.01, "must not be shorter than L0"),
+])
+def test_muscle_overrides_and_vectors_are_validated(name, value, problem):
+    model = nmsgen.derive(nmsgen.load_spec(bundled_spec("preflex_arm"))).compile()
+    with pytest.raises(NmsgenError, match=re.escape(problem)):
+        model.parameter_vector({name: value})
+    vector = model.parameter_vector()
+    vector[model.parameters.index(name)] = value
+    with pytest.raises(NmsgenError, match=re.escape(problem)):
+        model.simulate(0.01, 0.01, parameters=vector)
+
+
+FIRST_ORDER = GOOD.split("[[points]]")[0] + """
+[[muscles]]
+name = "flexor"
+origin = "base"
+insertion = "upper"
+max_isometric_force = 100.0
+optimal_fascicle_length = 0.1
+max_fascicle_length = 0.13
+initial_fascicle_length = 1.0
+moment_arms = { hip = 0.02 }
+activation = { type = "first_order", initial = 0.5 }
+"""
+
+
+@pytest.mark.parametrize("value", [1.7, -0.1, math.nan])
+def test_an_excitation_outside_0_1_is_refused(value):
+    model = nmsgen.derive(nmsgen.parse_spec(FIRST_ORDER, "first_order.toml")).compile()
+    with pytest.raises(NmsgenError, match=r"input flexor.excitation = .*: excitation must"):
+        model.simulate(0.01, 0.01, inputs={"flexor.excitation": value})
+    with pytest.raises(NmsgenError, match=r"excitation must"):
+        model.simulate(0.01, 0.01, inputs={"flexor.excitation": [(0.0, 0.5), (0.005, value)]})
+    with pytest.raises(NmsgenError, match=r"excitation must"):
+        model.input_vector({"flexor.excitation": value})
+    assert model.simulate(0.01, 0.01, inputs={"flexor.excitation": 1.0}).states.shape == (2, 5)
+
+
+def test_a_negative_firing_rate_is_refused():
+    from nmsgen.parameters import input_rule
+
+    assert input_rule("m.firing_rate").problem(-1.0) == "firing rate must be >= 0, got -1"
+    assert input_rule("m.firing_rate").problem(0.8) is None
