@@ -460,14 +460,14 @@ class _Validator:
         if key in entry and f"{key}_deg" in entry:
             raise self.fail(_join(field, key), f"give either '{key}' (rad) or '{key}_deg', not both")
         if key in entry:
-            return self.quantity(entry[key], _join(field, key), "angle")
+            return self.angle_value(entry[key], _join(field, key), 1.0)
         if f"{key}_deg" in entry:
-            return self.radians(entry[f"{key}_deg"], _join(field, f"{key}_deg"))
+            return self.angle_value(entry[f"{key}_deg"], _join(field, f"{key}_deg"), math.pi / 180.0)
         return default
 
-    def radians(self, value: Any, field: str) -> float:
-        """An angle given in degrees, in rad, within the angle rule."""
-        angle = math.radians(self.number(value, field))
+    def angle_value(self, value: Any, field: str, scale: float) -> float:
+        """An angle in the file's unit (``scale`` converts it to rad), in rad, within the angle rule."""
+        angle = self.real(value, field) * scale
         problem = RULES["angle"].problem(angle)
         if problem:
             raise self.fail(field, problem)
@@ -688,8 +688,7 @@ class _Validator:
                 values = entry[key]
                 if not isinstance(values, list) or len(values) != n:
                     raise self.fail(_join(field, key), f"must list {n} angles, one per axis, got {shown(values)}")
-                return [self.quantity(v * scale if isinstance(v, (int, float)) and not isinstance(v, bool) else v,
-                                      f"{_join(field, key)}[{k}]", "angle") for k, v in enumerate(values)]
+                return [self.angle_value(v, f"{_join(field, key)}[{k}]", scale) for k, v in enumerate(values)]
         return [0.0] * n
 
     def per_axis_ranges(self, entry: dict, field: str, n: int) -> list[tuple[float, float] | None]:
