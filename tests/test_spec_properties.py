@@ -89,10 +89,12 @@ hostile_numbers = st.one_of(
     st.integers(min_value=-10**400, max_value=10**400),
     st.sampled_from([0, -0.0, 1e308, -1e308, 1e-300, 5e-324, 2**63, -1]),
 )
-scalars = st.one_of(hostile_numbers, st.booleans(), st.text(max_size=30))
-values = st.recursive(scalars, lambda inner: st.one_of(st.lists(inner, max_size=4),
-                                                       st.dictionaries(st.text(max_size=8), inner, max_size=3)),
-                      max_leaves=8)
+hostile_text = st.one_of(st.text(max_size=30), st.sampled_from(["arm\n", "x\nnmsgen: ok", "_arm", "a__b", "numpy",
+                                                                 "class", "a" * 100, "\x1b[2J", "distal", ""]))
+scalars = st.one_of(hostile_numbers, st.booleans(), hostile_text)
+values = st.one_of(hostile_numbers, hostile_text, st.recursive(
+    scalars, lambda inner: st.one_of(st.lists(inner, max_size=4), st.dictionaries(hostile_text, inner, max_size=3)),
+    max_leaves=8))
 
 
 def leaves(document, path=()):
@@ -110,8 +112,9 @@ def leaves(document, path=()):
 def mutated_documents(draw):
     document = valid_document()
     for _ in range(draw(st.integers(1, 3))):
-        paths = [p for p, _ in leaves(document) if p]
-        path = draw(st.sampled_from(paths))
+        paths = [p for p, value in leaves(document) if p]
+        scalar_paths = [p for p, value in leaves(document) if p and not isinstance(value, (dict, list))]
+        path = draw(st.sampled_from(scalar_paths if scalar_paths and draw(st.booleans()) else paths))
         container = document
         for key in path[:-1]:
             container = container[key]
@@ -121,7 +124,7 @@ def mutated_documents(draw):
         elif action == "delete":
             del container[path[-1]]
         elif isinstance(container, dict):
-            container[draw(st.text(min_size=1, max_size=12))] = draw(values)
+            container[draw(hostile_text.filter(bool))] = draw(values)
         else:
             container.append(draw(values))
     return document
@@ -140,7 +143,7 @@ def test_any_text_is_a_spec_or_a_clean_spec_error(text):
         assert_clean(error, "random.toml")
 
 
-@FAST
+@settings(max_examples=400, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
 @given(mutated_documents())
 def test_a_mutated_spec_is_valid_or_a_clean_spec_error_naming_the_field(document):
     try:
