@@ -18,7 +18,7 @@ from typing import Any, Literal
 
 from .conventions import STANDARD_GRAVITY
 from .errors import SpecError
-from .parameters import RULES, check_relations
+from .parameters import RULES
 from .spec_muscles import Muscle, validate_muscle
 
 _IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
@@ -309,7 +309,7 @@ def parse_spec(text: str, file: str = "<string>") -> Spec:
     except (tomllib.TOMLDecodeError, ValueError) as error:  # ValueError: an integer of > 4300 digits
         raise SpecError(file, "", f"not valid TOML: {error}") from None
     except RecursionError:
-        raise SpecError(file, "", f"not a spec: arrays or tables nested thousands of levels deep") from None
+        raise SpecError(file, "", "not a spec: arrays or tables nested thousands of levels deep") from None
     _check_nesting(data, file)
     return _Validator(file).spec(data)
 
