@@ -77,6 +77,8 @@ class CompiledModel:
             muscles=MappingProxyType({k: tuple(v) for k, v in module.MUSCLES.items()}),
             equilibrium_states=tuple(module.EQUILIBRIUM_STATES),
         )
+        if folded is not None:
+            model.check_parameter_vector(folded)
         model.check_initial_dynamics()
         return model
 

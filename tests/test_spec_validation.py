@@ -327,3 +327,32 @@ def test_a_negative_firing_rate_is_refused():
 
     assert input_rule("m.firing_rate").problem(-1.0) == "firing rate must be >= 0, got -1"
     assert input_rule("m.firing_rate").problem(0.8) is None
+
+
+def test_an_excitation_on_the_command_line_is_one_clear_line(tmp_path, capsys):
+    from nmsgen.cli import main
+
+    spec = tmp_path / "first_order.toml"
+    spec.write_text(FIRST_ORDER, encoding="utf-8")
+    assert main(["simulate", str(spec), "--duration", "0.01", "--output-step", "0.01",
+                 "--input", "flexor.excitation=1.7", "-o", str(tmp_path / "run.csv")]) == 2
+    assert capsys.readouterr().err.strip() == (
+        "nmsgen: error: input flexor.excitation = 1.7: excitation must lie in [0, 1], got 1.7")
+
+
+def test_compiling_refuses_dynamics_that_are_not_finite_at_the_initial_state():
+    from nmsgen.codegen import generate_module
+    from nmsgen.compiled import CompiledModel
+
+    model = nmsgen.derive(nmsgen.parse_spec(MUSCLE, "muscle.toml"))
+    source = generate_module(model)
+    names = model.parameter_names
+    vector = [p.default for p in model.parameters]
+    # Within every rule, but exp((L/Lmax - Lr1)/k1) = exp(1e8) overflows: the passive force is infinite.
+    vector[names.index("flexor.k1")] = 1e-6
+    vector[names.index("flexor.Lr1")] = -100.0
+    with pytest.raises(NmsgenError, match=r"the derivative of hip.speed is (inf|nan) at the initial state"):
+        CompiledModel.from_source(source, fold_parameters=vector)
+    vector[names.index("upper.mass")] = 0.0  # folded values obey the rules too
+    with pytest.raises(NmsgenError, match="upper.mass = 0: mass must be positive"):
+        CompiledModel.from_source(source, fold_parameters=vector)
