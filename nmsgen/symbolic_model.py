@@ -226,8 +226,8 @@ def muscles_and_generalized_forces(derivation, spec: Spec, torques: tuple[sympy.
 
 
 def check_initial_fascicle(spec: Spec, index: int, model: assembly.MusculotendonModel, derivation) -> None:
-    """Refuse a muscle whose fascicle starts outside :data:`INITIAL_FASCICLE_RANGE` (in L0), saying
-    why (the whole via-point path counted as fascicle, a tendon as long as the path, ...)."""
+    """Refuse a muscle whose fascicle starts outside :data:`INITIAL_FASCICLE_RANGE` (0.1 L0 to
+    3 Lmax), saying why (the whole via-point path counted as fascicle, a tendon as long as the path)."""
     muscle = spec.muscles[index]
     at_start = {state: sympy.Float(value) for state, value in zip(model.states, model.initial)}
     fascicle = derivation.at_initial_state(sympy.sympify(model.outputs["fascicle_length"]).xreplace(at_start))
@@ -242,7 +242,8 @@ def check_initial_fascicle(spec: Spec, index: int, model: assembly.Musculotendon
         hint = (f"the whole {path:.4g} m via-point path is fascicle (tendon = \"none\"); give tendon = \"rigid\" and "
                 f"tendon_length = {path - L0:.4g} m for a fascicle at L0")
     elif muscle.tendon != "none" and fascicle / L0 < low:
-        hint = f"the tendon ({muscle.tendon_length:.4g} m) leaves (almost) nothing of the path ({path:.4g} m) to the fascicle; shorten it"
+        hint = (f"the tendon ({muscle.tendon_length:.4g} m) leaves (almost) nothing of the path ({path:.4g} m) "
+                "to the fascicle; shorten it")
     else:
         hint = "check tendon_length, initial_fascicle_length or path_length"
     raise SpecError(spec.file, f"muscles[{index}] ({muscle.name})", f"{problem}: {hint}")

@@ -356,3 +356,22 @@ def test_compiling_refuses_dynamics_that_are_not_finite_at_the_initial_state():
     vector[names.index("upper.mass")] = 0.0  # folded values obey the rules too
     with pytest.raises(NmsgenError, match="upper.mass = 0: mass must be positive"):
         CompiledModel.from_source(source, fold_parameters=vector)
+
+
+def test_every_parameter_and_input_of_the_bundled_models_has_a_rule_its_default_obeys():
+    import ast
+    from pathlib import Path
+
+    from nmsgen.parameters import INPUT_RULES, RULES, input_rule, parameter_rule
+
+    known = set(map(id, RULES.values())) | set(map(id, INPUT_RULES.values()))
+    for module in sorted((Path(__file__).parent.parent / "generated").glob("*.py")):
+        constants = {node.targets[0].id: ast.literal_eval(node.value) for node in ast.parse(module.read_text()).body
+                     if isinstance(node, ast.Assign) and node.targets[0].id in ("PARAMETERS", "PARAMETER_DEFAULTS",
+                                                                                 "INPUTS")}
+        for name, default in zip(constants["PARAMETERS"], constants["PARAMETER_DEFAULTS"]):
+            rule = parameter_rule(name)
+            assert id(rule) in known, f"{module.name}: {name} has no rule of its own"
+            assert rule.problem(default) is None, f"{module.name}: {name} = {default}"
+        for name in constants["INPUTS"]:
+            assert id(input_rule(name)) in known, f"{module.name}: input {name} has no rule of its own"
