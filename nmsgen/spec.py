@@ -18,7 +18,7 @@ from typing import Any, Literal
 
 from .conventions import STANDARD_GRAVITY
 from .errors import SpecError
-from .parameters import RULES
+from .parameters import RULES, check_relations
 from .spec_muscles import Muscle, validate_muscle
 
 _IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
@@ -484,8 +484,9 @@ class _Validator:
     def range_pair(self, value: Any, field: str, scale: float) -> tuple[float, float]:
         """A range of motion [minimum, maximum] in the file's unit, in rad (``scale`` converts)."""
         lo, hi = self.pair(value, field)
-        if lo >= hi:
-            raise self.fail(field, f"minimum ({lo:g}) must be less than maximum ({hi:g})")
+        relation = check_relations({"q.range_min": lo, "q.range_max": hi})
+        if relation:
+            raise self.fail(field, relation[1])
         for k, angle in enumerate((lo * scale, hi * scale)):
             problem = RULES["angle"].problem(angle)
             if problem:
