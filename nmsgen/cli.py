@@ -16,7 +16,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import ModelError, NmsgenError
+from .errors import ModelError, NmsgenError, ValueRuleError
 
 
 def _derive(args: argparse.Namespace) -> None:
@@ -198,10 +198,13 @@ def _state_and_parameters(compiled, assignments: list[str]):
             raise NmsgenError(f"--set {name}: model '{compiled.name}' has no parameter '{name}' nor such an "
                               f"initial angle or speed" + _suggest(name, names, "parameters and initial angles/speeds"))
     try:
+        state = compiled.state_vector(angles, speeds)
         compiled.parameter_vector(parameters)
+    except ValueRuleError as error:
+        raise NmsgenError(f"--set {error.name}={error.value:g}: {error.problem}") from None
     except NmsgenError as error:
         raise NmsgenError(f"--set: {error}") from None
-    return compiled.state_vector(angles, speeds), parameters
+    return state, parameters
 
 
 def _induced(args: argparse.Namespace) -> None:

@@ -134,15 +134,13 @@ def _switch_times(model: CompiledModel, schedule: Schedule | None, duration: flo
     for name, value in (schedule or {}).items():
         model.input_index(name)
         if isinstance(value, (int, float)):
-            if not math.isfinite(value):
-                raise ModelError(f"input '{name}': value {value!r} is not finite")
+            model.check_input(name, value)
             continue
         previous = -math.inf
         for switch, level in value:
             if not math.isfinite(switch) or switch < 0:
                 raise ModelError(f"input '{name}': switch time {switch!r} must be finite and ≥ 0 (s)")
-            if not math.isfinite(level):
-                raise ModelError(f"input '{name}': value {level!r} at {switch:g} s is not finite")
+            model.check_input(name, level)
             if switch <= previous:
                 raise ModelError(f"input '{name}': switch times must increase, got {switch} after {previous}")
             previous = switch
@@ -375,7 +373,7 @@ def simulate_batch(model: CompiledModel, duration: float, output_step: float, x0
     if model.takes_parameters:
         items = repeat(list(parameters)) if parameters is not None else [None] * size
         parameter_matrix = np.array([
-            model.parameter_vector(item) if item is None or isinstance(item, Mapping) else np.asarray(item, float)
+            model.parameter_vector(item) if item is None or isinstance(item, Mapping) else model.check_parameter_vector(item)
             for item in items
         ])
         _check_finite("parameter", model.parameters, parameter_matrix)
