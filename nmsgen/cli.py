@@ -65,6 +65,14 @@ def _number(name: str, text: str) -> float:
     return number
 
 
+def _any_number(name: str, text: str) -> float:
+    """``text`` as a float, NaN and infinities included (for values the parameter rules check)."""
+    try:
+        return float(text)
+    except ValueError:
+        raise NmsgenError(f"{name}: {text!r} is not a number") from None
+
+
 def _suggest(name: str, candidates, kind: str) -> str:
     """`` (did you mean 'a' or 'b'?)`` for the closest of ``candidates``, or how many there are."""
     close = difflib.get_close_matches(name, list(candidates), n=3, cutoff=0.6)
@@ -133,6 +141,12 @@ def _inputs(compiled, texts: list[str]) -> dict:
                 raise NmsgenError(f"--input {name}: switch times must be ≥ 0 s, got {min(times):g}")
             if any(b <= a for a, b in zip(times, times[1:])):
                 raise NmsgenError(f"--input {name}: switch times must increase, got {', '.join(f'{t:g}' for t in times)}")
+        levels = [schedule] if not isinstance(schedule, list) else [v for _, v in schedule]
+        for level in levels:
+            try:
+                compiled.check_input(name, level)
+            except ValueRuleError as error:
+                raise NmsgenError(f"--input {name}={value}: {error.problem}") from None
         inputs[name] = schedule
     return inputs
 
@@ -185,7 +199,7 @@ def _state_and_parameters(compiled, assignments: list[str]):
     pairs = [_assignment(text) for text in assignments]
     _unique("--set", pairs)
     for name, value in pairs:
-        number = _number(f"--set {name}", value)
+        number = _any_number(f"--set {name}", value)  # NaN and inf reach the rules' own messages
         owner, _, quantity = name.rpartition(".")
         if owner in compiled.coordinates and quantity == "angle":
             angles[owner] = number

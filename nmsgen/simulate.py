@@ -599,15 +599,12 @@ def _parameter(model: CompiledModel, values: np.ndarray | None, name: str) -> fl
 
 def _likely_causes(model: CompiledModel, state: np.ndarray, parameters: np.ndarray | None) -> list[str]:
     """Non-physical muscle states at ``state``: a fascicle or path length ≤ 0, a force beyond
-    :data:`RUNAWAY_FORCE` F0, a junction mass ≤ 0 (or tiny)."""
+    :data:`RUNAWAY_FORCE` F0 (a junction mass ≤ 0 is refused by the parameter rules before a run)."""
     causes = []
     if not np.all(np.isfinite(state)):
         return causes
     r = np.zeros(len(model.inputs))
     for muscle in model.muscles:
-        mass = _parameter(model, parameters, f"{muscle}.junction_mass")
-        if mass is not None and mass <= 1e-9:
-            causes.append(f"{muscle} has a junction mass of {mass:g} kg (must be well above 0)")
         with _captured_output():
             try:
                 values = model.muscle(muscle, state, r, parameters)

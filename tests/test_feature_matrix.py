@@ -334,7 +334,9 @@ def test_every_state_derivative_is_its_definition(built):
     for name, value in want.outputs.items():
         assert outputs[name] == pytest.approx(value, rel=1e-9, abs=1e-12), name
     # The skeleton: M u' = f with the muscle's force switched off, plus the muscle's r F.
-    without = model.parameter_vector({"m.max_isometric_force": 0.0})
+    # (F0 = 0 breaks the parameter rules on purpose, so the vector is built by hand.)
+    without = np.array(model.parameter_defaults)
+    without[model.parameters.index("m.max_isometric_force")] = 0.0
     skeleton = model.forcing(x, r, parameters=without)
     muscle = model.mass_matrix(x) @ rates[n:2 * n] - skeleton
     scale = max(np.abs(skeleton).max(), np.abs(want.moment_arms * want.force).max(), 1e-12)

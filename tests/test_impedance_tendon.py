@@ -113,7 +113,7 @@ def direct(arm, bench, velocities: dict[str, float], scale: float = 1.0) -> dict
         x0[bench.state_names.index(f"{m}.path_length")] = path - velocities[m] * durations[m]
         x0[bench.state_names.index(f"{m}.fascicle_length")] = fascicle
     x0 = bench.tendon_equilibrium(x0)
-    inputs = {f"{m}.path_velocity": [(0.0, 0.0), (total - durations[m], velocities[m])] for m in MUSCLES}
+    inputs = {f"{m}.path_velocity": [(total - durations[m], velocities[m])] for m in MUSCLES}  # 0 before
     end = bench.simulate(total, total / 8, x0=x0, inputs=inputs, rtol=1e-10, atol=1e-12).states[-1]
     r = np.array([velocities[m] for m in MUSCLES])
     changes = {}

@@ -208,7 +208,7 @@ max_isometric_force = 10.0
 optimal_fascicle_length = 0.03
 max_fascicle_length = 0.04
 tendon = "rigid"
-tendon_length = 0.2
+tendon_length = 0.4
 activation = { type = "input" }
 path = [
   { segment = "shank_0", position = [0.05, -0.01, 0.02] },

@@ -150,10 +150,10 @@ def ergometer():
     (dict(atol=0.0), "atol must be finite and positive"),
     (dict(inputs={"pin.torque": [(float("nan"), 1.0)]}), "switch time nan must be finite"),
     (dict(inputs={"pin.torque": [(-0.1, 1.0)]}), "switch time -0.1 must be finite and ≥ 0"),
-    (dict(inputs={"pin.torque": [(0.0, float("nan"))]}), "value nan at 0 s is not finite"),
-    (dict(inputs={"pin.torque": float("inf")}), "value inf is not finite"),
+    (dict(inputs={"pin.torque": [(0.0, float("nan"))]}), "pin.torque = nan: joint torque must be finite, got nan"),
+    (dict(inputs={"pin.torque": float("inf")}), "pin.torque = inf: joint torque must be finite, got inf"),
     (dict(inputs={"pin.torque": [(0.0, 1.0), (0.0, 2.0)]}), "switch times must increase"),
-    (dict(parameters={"link.mass": float("nan")}), "parameter link.mass is nan"),
+    (dict(parameters={"link.mass": float("nan")}), "parameter link.mass = nan: mass must be finite, got nan"),
     (dict(x0=[float("nan"), 0.0]), "initial state pin.angle is nan"),
 ])
 def test_bad_requests_are_refused_before_the_integration(single, options, message):
@@ -162,17 +162,13 @@ def test_bad_requests_are_refused_before_the_integration(single, options, messag
         single.simulate(options.pop("duration"), options.pop("output_step"), **options)
 
 
-def test_zero_junction_mass_is_one_error_naming_the_state_and_cause(ergometer, capfd):
-    with pytest.raises(SimulationError) as error:
+def test_zero_junction_mass_is_refused_before_the_run(ergometer, capfd):
+    # m v' = F_SE - F_CE with m = 0 has no solution: the parameter rule refuses it up front.
+    with pytest.raises(ModelError) as error:
         ergometer.simulate(0.1, 0.01, parameters={"compliant.junction_mass": 0.0},
                            inputs={"compliant.activation": 1.0})
-    message = str(error.value)
-    assert "CV_FIRST_RHSFUNC_ERR" in message and "at t = 0 s" in message
-    assert "d(compliant.fascicle_velocity)/dt became non-finite" in message   # m v' = F_SE - F_CE, m = 0
-    assert "compliant has a junction mass of 0 kg" in message
-    assert "\n" not in message and "Input 2 (p)" not in message
-    captured = capfd.readouterr()
-    assert "Input 2 (p)" not in captured.err and "CVODES" not in captured.err   # the C++ noise is not printed
+    assert str(error.value) == "parameter compliant.junction_mass = 0: junction mass must be positive, got 0"
+    assert "CVODES" not in capfd.readouterr().err
 
 
 def test_a_muscle_driven_through_zero_length_is_a_convergence_failure_with_its_cause(ergometer):
@@ -208,7 +204,7 @@ def test_an_rk4_blow_up_names_the_first_non_finite_state_and_time(ergometer):
 
 
 def test_nan_parameters_under_rk4_never_give_rows(single):
-    with pytest.raises(ModelError, match="link.mass is nan"):
+    with pytest.raises(ModelError, match="link.mass = nan: mass must be finite"):
         single.simulate(0.1, 0.01, method="rk4", parameters={"link.mass": float("nan")})
 
 

@@ -337,7 +337,7 @@ def test_an_excitation_on_the_command_line_is_one_clear_line(tmp_path, capsys):
     assert main(["simulate", str(spec), "--duration", "0.01", "--output-step", "0.01",
                  "--input", "flexor.excitation=1.7", "-o", str(tmp_path / "run.csv")]) == 2
     assert capsys.readouterr().err.strip() == (
-        "nmsgen: error: input flexor.excitation = 1.7: excitation must lie in [0, 1], got 1.7")
+        "nmsgen: error: --input flexor.excitation=1.7: excitation must lie in [0, 1], got 1.7")
 
 
 def test_compiling_refuses_dynamics_that_are_not_finite_at_the_initial_state():
