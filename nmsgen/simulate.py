@@ -13,6 +13,7 @@ that function mapped over the batch on ``threads`` threads.
 """
 from __future__ import annotations
 
+import atexit
 import contextlib
 import io
 import math
@@ -432,6 +433,7 @@ _CAPTURE_FILES: list = []
 def _capture_file():
     if not _CAPTURE_FILES:
         _CAPTURE_FILES.append(tempfile.TemporaryFile())
+        atexit.register(_CAPTURE_FILES[0].close)
     return _CAPTURE_FILES[0]
 
 
