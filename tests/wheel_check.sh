@@ -73,7 +73,8 @@ for spec in $SPECS; do
     PYTHONHASHSEED=12345 "$WORK/venv/bin/nmsgen" generate "$spec" -o generated
 done
 test -s generated/chapter_arm.py
-diff -r generated "$WORK/expected"
+test -s generated/.nmsgen-manifest.json   # nmsgen records what it wrote (not under git)
+diff -r -x .nmsgen-manifest.json generated "$WORK/expected"
 echo "generated/ is byte-identical to the source tree's generated/"
 
 step "nmsgen reproduce zajac-gordon"
