@@ -285,9 +285,25 @@ def _check_figure_targets(directory: str, stem: str, force: bool) -> None:
         check_file_target(Path(directory) / f"{stem}.{suffix}", "-o", force)
 
 
+def parse_knockout(text: str) -> tuple[str, object]:
+    """``COMPONENT=VALUE`` from the command line: ``force_velocity=false``, ``tendon=rigid``."""
+    from .errors import SpecError
+    from .spec import KNOCKOUT_SWITCHES
+
+    if "=" not in text:
+        raise SpecError("<command line>", "--knockout", f"expected COMPONENT=VALUE, got '{text}'")
+    key, value = (part.strip() for part in text.split("=", 1))
+    booleans = {"true": True, "false": False, "on": True, "off": False}
+    if key in KNOCKOUT_SWITCHES and KNOCKOUT_SWITCHES[key] == (True, False):
+        if value.lower() not in booleans:
+            raise SpecError("<command line>", f"--knockout {key}", f"must be true or false, got '{value}'")
+        return key, booleans[value.lower()]
+    return key, value
+
+
 def _knockout(args: argparse.Namespace):
     """The spec transform of the --knockout options (``None`` without any) and its description."""
-    from .spec import knockout, parse_knockout
+    from .spec import knockout
 
     changes = dict(parse_knockout(text) for text in args.knockout)
     muscles = tuple(m.strip() for m in args.knockout_muscles.split(",")) if args.knockout_muscles else None

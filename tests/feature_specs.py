@@ -24,7 +24,7 @@ POPULATIONS = (1, 2)
 PRESETS = ("I", "II", "III", "IV", "FV-only")
 SKELETONS = ("planar", "spatial")
 
-#: The tendon each preset implies (nmsgen.spec_muscles.PROPERTY_SETS); the spec states the
+#: The tendon each preset implies (nmsgen.spec.PROPERTY_SETS); the spec states the
 #: tendon only where the combination's differs, so both the implied and the explicit one are used.
 IMPLIED_TENDON = {"I": "none", "II": "none", "III": "none", "IV": "compliant", "FV-only": "none"}
 #: Component switches each preset stands for: (force-length, force-velocity, passive, viscosity).

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 import nmsgen
-from nmsgen.cli import main
+from nmsgen.cli import main, parse_knockout
 from nmsgen.errors import SpecError
 from nmsgen.models import bundled_spec
-from nmsgen.spec import knockout, parse_knockout
+from nmsgen.spec import knockout
 
 
 @pytest.fixture(scope="module")

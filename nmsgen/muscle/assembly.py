@@ -22,7 +22,7 @@ import sympy
 
 from ..errors import NmsgenError
 from ..parameters import key_letter
-from ..spec_muscles import Muscle
+from ..spec import Muscle
 from . import activation as activation_models
 from . import components
 from .parameter_sets import FIBER_SETS, GENERIC_KEYS

@@ -1,15 +1,18 @@
-"""The ``[[muscles]]`` tables of a spec: validated into immutable :class:`Muscle` records.
+"""The ``[[muscles]]`` tables of a spec: validated into immutable
+:class:`~nmsgen.spec.records.Muscle` records.
 
-Called by :mod:`nmsgen.spec` with its validator, so errors read the same way (file, field,
-problem). Units: SI (N, m, kg, s); normalised lengths are marked "in L0".
+Called by :mod:`nmsgen.spec.validation` with its :class:`~nmsgen.spec.checks.Checker`, so
+errors read the same way (file, field, problem). Units: SI (N, m, kg, s); normalised lengths are
+marked "in L0".
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, Callable
 
-from .muscle.parameter_sets import DEFAULT_SET, FIBER_SETS
-from .parameters import check_relations
+from ..muscle.parameter_sets import DEFAULT_SET, FIBER_SETS
+from ..parameters import check_relations
+from .checks import Checker
+from .records import Activation, FiberPopulation, Muscle, ViaPoint
 
 #: Limits (README, "Limits"): a degree-300 polynomial or a 10,000-point path is no muscle.
 MAX_POLYNOMIAL_DEGREE = 10
@@ -32,75 +35,6 @@ PROPERTY_SETS: dict[str, dict[str, Any]] = {
 
 ACTIVATION_KINDS = ("constant", "input", "first_order", "virtual_muscle")
 
-
-@dataclass(frozen=True)
-class Activation:
-    """How a fiber population is activated (see :mod:`nmsgen.muscle.activation`)."""
-
-    kind: Literal["constant", "input", "first_order", "virtual_muscle"]
-    level: float = 0.0          # constant: the activation; input/first_order: initial value
-    rise_time: float = 0.030    # first_order (s)
-    fall_time: float = 0.150    # first_order (s)
-
-
-@dataclass(frozen=True)
-class FiberPopulation:
-    name: str
-    parameter_set: str
-    fraction: float
-    activation: Activation
-    overrides: tuple[tuple[str, float], ...]
-
-
-@dataclass(frozen=True)
-class ViaPoint:
-    segment: str
-    x: float
-    y: float
-    z: float = 0.0
-
-
-@dataclass(frozen=True)
-class Muscle:
-    """One musculotendon unit.
-
-    Geometry is exactly one of: ``moment_arms`` (constant, m, per joint), ``polynomials``
-    (r(q) = Σ c_k q^k per joint, q in rad), ``path`` (via points; r = −∂L/∂q derived) or
-    ``prescribed`` (an ergometer: the path velocity is an input). Moment-arm sign: r > 0 when the
-    muscle shortens as the joint angle grows, so its tension drives the angle up.
-    """
-
-    name: str
-    origin: str | None
-    insertion: str | None
-    max_isometric_force: float       # F0 (N)
-    optimal_fascicle_length: float   # L0 (m)
-    max_fascicle_length: float       # Lmax (m), for the passive stretch element
-    force_length: Literal["on", "off", "frozen"]
-    force_velocity: bool
-    passive: bool
-    passive_viscosity: bool
-    tendon: Literal["none", "rigid", "compliant"]
-    tendon_length: float             # L0T (m): tendon length at which it carries F0
-    junction_mass: float             # kg, compliant tendon only
-    initial_fascicle_length: float | None   # in L0, at the spec's initial posture
-    path_length: float | None        # m, at the spec's initial posture
-    moment_arms: tuple[tuple[str, float], ...]
-    polynomials: tuple[tuple[str, tuple[float, ...]], ...]
-    path: tuple[ViaPoint, ...]
-    prescribed: bool
-    fibers: tuple[FiberPopulation, ...]
-    source: str
-
-    @property
-    def geometry(self) -> str:
-        if self.prescribed:
-            return "prescribed"
-        if self.path:
-            return "path"
-        return "polynomial" if self.polynomials else "constant"
-
-
 _MUSCLE_KEYS = {
     "origin", "insertion", "max_isometric_force", "optimal_fascicle_length", "max_fascicle_length",
     "properties", "force_length", "force_velocity", "passive", "passive_viscosity", "tendon", "tendon_length",
@@ -109,7 +43,8 @@ _MUSCLE_KEYS = {
 }
 
 
-def validate_muscle(v, item: Any, field: str, claim, segments: set[str], crossed) -> Muscle:
+def validate_muscle(v: Checker, item: Any, field: str, claim: Callable[[str, str], None], segments: set[str],
+                    crossed: Callable[[str, str], tuple[str, ...]]) -> Muscle:
     """Validate one ``[[muscles]]`` entry with the spec validator ``v``.
 
     ``crossed(origin, insertion)`` returns the joints on the tree path between two segments.
@@ -221,7 +156,7 @@ def validate_muscle(v, item: Any, field: str, claim, segments: set[str], crossed
             position = v.position(table["position"], f"{where}.position")
             if position.kind not in ("xy", "xyz"):
                 raise v.fail(f"{where}.position", "must be [x, y] or [x, y, z] in the segment's frame (m)")
-            via.append(ViaPoint(segment, position.x, position.y, position.z))
+            via.append(ViaPoint(segment=segment, x=position.x, y=position.y, z=position.z))
         path = tuple(via)
         origin, insertion = via[0].segment, via[-1].segment
     else:
@@ -266,16 +201,19 @@ def validate_muscle(v, item: Any, field: str, claim, segments: set[str], crossed
         fibers = _fibers(v, entry["fibers"], f"{field}.fibers", default_set, overrides)
     else:
         activation = _activation(v, entry.get("activation", 0.0), f"{field}.activation")
-        fibers = (FiberPopulation("fibers", default_set, 1.0, activation, overrides),)
+        fibers = (FiberPopulation(name="fibers", parameter_set=default_set, fraction=1.0, activation=activation,
+                                  overrides=overrides),)
     return Muscle(
-        name, origin, insertion, force, optimal, maximal, switches["force_length"], switches["force_velocity"],
-        switches["passive"], switches["passive_viscosity"], tendon, tendon_length, junction_mass,
-        initial_length, path_length, moment_arms, polynomials, path, prescribed, fibers,
-        v.string(entry.get("source", ""), f"{field}.source"),
+        name=name, origin=origin, insertion=insertion, max_isometric_force=force, optimal_fascicle_length=optimal,
+        max_fascicle_length=maximal, force_length=switches["force_length"], force_velocity=switches["force_velocity"],
+        passive=switches["passive"], passive_viscosity=switches["passive_viscosity"], tendon=tendon,
+        tendon_length=tendon_length, junction_mass=junction_mass, initial_fascicle_length=initial_length,
+        path_length=path_length, moment_arms=moment_arms, polynomials=polynomials, path=path, prescribed=prescribed,
+        fibers=fibers, source=v.string(entry.get("source", ""), f"{field}.source"),
     )
 
 
-def _overrides(v, value: Any, field: str) -> tuple[tuple[str, float], ...]:
+def _overrides(v: Checker, value: Any, field: str) -> tuple[tuple[str, float], ...]:
     table = v.table(value, field, set(), set(value) if isinstance(value, dict) else set())
     known = set().union(*(s.keys() for s in FIBER_SETS.values()))
     for key in table:
@@ -284,9 +222,9 @@ def _overrides(v, value: Any, field: str) -> tuple[tuple[str, float], ...]:
     return tuple(sorted((key, v.quantity(number, f"{field}.{key}", key)) for key, number in table.items()))
 
 
-def _activation(v, value: Any, field: str) -> Activation:
+def _activation(v: Checker, value: Any, field: str) -> Activation:
     if not isinstance(value, dict):
-        return Activation("constant", v.quantity(value, field, "activation"))
+        return Activation(kind="constant", level=v.quantity(value, field, "activation"))
     table = v.table(value, field, {"type"}, {"initial", "rise_time", "fall_time"})
     kind = v.string(table["type"], f"{field}.type")
     if kind not in ACTIVATION_KINDS[1:]:
@@ -301,10 +239,11 @@ def _activation(v, value: Any, field: str) -> Activation:
             raise v.fail(f"{field}.{key}", "only a first_order activation has rise and fall times")
     rise = v.quantity(table.get("rise_time", 0.030), f"{field}.rise_time", "rise_time")
     fall = v.quantity(table.get("fall_time", 0.150), f"{field}.fall_time", "fall_time")
-    return Activation(kind, initial, rise, fall)
+    return Activation(kind=kind, level=initial, rise_time=rise, fall_time=fall)
 
 
-def _fibers(v, value: Any, field: str, default_set: str, overrides) -> tuple[FiberPopulation, ...]:
+def _fibers(v: Checker, value: Any, field: str, default_set: str,
+            overrides: tuple[tuple[str, float], ...]) -> tuple[FiberPopulation, ...]:
     if not isinstance(value, list) or not value:
         raise v.fail(field, "must be a non-empty array of tables ([[muscles.fibers]])")
     v.count(value, field, MAX_FIBER_POPULATIONS, "fiber populations")
@@ -322,8 +261,9 @@ def _fibers(v, value: Any, field: str, default_set: str, overrides) -> tuple[Fib
         fraction = v.quantity(table["fraction"], f"{where}.fraction", "fraction")
         own = _overrides(v, table.get("overrides", {}), f"{where}.overrides")
         merged = tuple(sorted(dict(overrides, **dict(own)).items()))
-        populations.append(FiberPopulation(name, parameter_set, fraction,
-                                           _activation(v, table.get("activation", 0.0), f"{where}.activation"), merged))
+        populations.append(FiberPopulation(
+            name=name, parameter_set=parameter_set, fraction=fraction,
+            activation=_activation(v, table.get("activation", 0.0), f"{where}.activation"), overrides=merged))
     total = sum(p.fraction for p in populations)
     if abs(total - 1.0) > 1e-9:
         raise v.fail(field, f"the PCSA fractions must add up to 1, got {total:g}")
