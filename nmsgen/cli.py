@@ -254,7 +254,8 @@ MAX_SWEEP_POINTS = 100_000
 
 
 def _moment_arms(args: argparse.Namespace) -> None:
-    from .studies.moment_arms import figure_sweep, sweep
+    from .analyses.moment_arms import sweep
+    from .studies.moment_arms import figure_sweep
     from .symbolic_model import load
 
     if not 2 <= args.points <= MAX_SWEEP_POINTS:

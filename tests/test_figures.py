@@ -15,7 +15,8 @@ from matplotlib.container import BarContainer
 from nmsgen.induced import induced_accelerations
 from nmsgen.studies import muscle, preflex, preflex_output
 from nmsgen.studies.induced_figure import induced_figure
-from nmsgen.studies.moment_arms import sweep, sweep_figure
+from nmsgen.analyses.moment_arms import sweep
+from nmsgen.studies.moment_arms import sweep_figure
 from nmsgen.studies.zajac_gordon import posture_figure, soleus_results
 
 from conftest import compiled_bundled

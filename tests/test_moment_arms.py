@@ -7,7 +7,8 @@ import pytest
 from nmsgen.cli import main
 from nmsgen.errors import ModelError
 from nmsgen.models import bundled_spec
-from nmsgen.studies.moment_arms import reproduce, sweep
+from nmsgen.analyses.moment_arms import sweep
+from nmsgen.studies import moment_arms
 
 from conftest import compiled_bundled
 
@@ -50,7 +51,7 @@ def test_an_abductor_whose_moment_arm_vanishes_as_the_joint_abducts(ankle):
 
 
 def test_reproduce_moment_arms_and_the_sweep_command(tmp_path, capsys):
-    report = reproduce(tmp_path).read_text()
+    report = moment_arms.write(moment_arms.run(), tmp_path).read_text()
     assert report.count("**reproduced**") == 2
     assert (tmp_path / "moment_arms_fig_10_3_peroneus_brevis.png").stat().st_size > 10_000
     spec = str(bundled_spec("ankle_3axis"))

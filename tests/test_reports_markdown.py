@@ -76,7 +76,8 @@ def report(name: str, directory: Path) -> str:
         else:  # the table code does not depend on what was knocked out
             path = write_knockout_report(variants, variants, "nothing (baseline twice)", directory)
     else:
-        path = {"zajac_gordon": zajac_gordon, "moment_arms": moment_arms, "muscle": muscle}[name].reproduce(directory)
+        study = {"zajac_gordon": zajac_gordon, "moment_arms": moment_arms, "muscle": muscle}[name]
+        path = study.write(study.run(), directory)
     return path.read_text(encoding="utf-8")
 
 
