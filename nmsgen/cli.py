@@ -314,22 +314,10 @@ def _add_knockout_options(command: argparse.ArgumentParser) -> None:
 
 
 def _study(name: str):
-    """The ``reproduce(directory[, transform, description])`` function of study ``name``."""
-    if name == "zajac-gordon":
-        from .studies.zajac_gordon import reproduce
-    elif name == "preflex":
-        from .studies.preflex_output import reproduce
-    elif name == "moment-arms":
-        from .studies.moment_arms import reproduce
-    elif name == "muscle":
-        from .studies.muscle import reproduce
-    else:  # argparse restricts the choices
-        raise NmsgenError(f"unknown study '{name}'")
-    return reproduce
+    """The registry entry (:class:`nmsgen.studies.registry.Study`) of study ``name``."""
+    from .studies.registry import study
 
-
-#: The studies that run with and without a knockout.
-KNOCKOUT_STUDIES = ("preflex",)
+    return study(name)
 
 
 def _add_force_option(command: argparse.ArgumentParser) -> None:
@@ -339,18 +327,22 @@ def _add_force_option(command: argparse.ArgumentParser) -> None:
 
 def _reproduce(args: argparse.Namespace) -> None:
     from .output_files import check_directory_target, staged_run
+    from .studies.options import Knockout
+    from .studies.registry import StudyOptionError, check_options
 
     start = time.perf_counter()
-    knockout = args.knockout or args.knockout_muscles or args.remove_muscle
-    if knockout and args.study not in KNOCKOUT_STUDIES:
-        option = "--knockout" if args.knockout else "--knockout-muscles" if args.knockout_muscles else "--remove-muscle"
-        raise NmsgenError(f"{option}: the study '{args.study}' does not take knockouts "
-                          f"(only {', '.join(KNOCKOUT_STUDIES)} and simulate do)")
+    flags = [flag for flag, given in (("--knockout", args.knockout), ("--knockout-muscles", args.knockout_muscles),
+                                      ("--remove-muscle", args.remove_muscle)) if given]
+    try:
+        check_options(args.study, {"knockout": flags[0]} if flags else {})
+    except StudyOptionError as error:
+        raise NmsgenError(f"{flags[0]}: {error}") from None
     transform, description = _knockout(args)
+    options = {"knockout": Knockout(transform, description)} if transform else {}
     check_directory_target(args.output, "-o", whole_run=True, force=args.force)
-    reproduce = _study(args.study)
+    study = _study(args.study)
     with staged_run(args.output, "-o", args.force) as staging:
-        report = reproduce(staging, transform, description) if transform else reproduce(staging)
+        report = study.write(study.run(**options), staging)
         relative = Path(report).relative_to(staging)
         text = Path(report).read_text(encoding="utf-8")
     report = Path(args.output) / relative
@@ -422,8 +414,11 @@ def parser() -> argparse.ArgumentParser:
     _add_force_option(arms)
     arms.set_defaults(run=_moment_arms)
 
+    from .studies.registry import STUDIES
+
     reproduce = commands.add_parser("reproduce", help="reproduce one of the chapter's studies")
-    reproduce.add_argument("study", choices=("preflex", "zajac-gordon", "muscle", "moment-arms"))
+    reproduce.add_argument("study", choices=list(STUDIES),
+                           help="; ".join(f"{s.name}: {s.description}" for s in STUDIES.values()))
     reproduce.add_argument("-o", "--output", default="out",
                            help="directory (default: out); replaces an older run there, not other files")
     _add_force_option(reproduce)

@@ -34,8 +34,7 @@ def preflex_variants():
     """The preflex study's results (``preflex.run()``, the slowest study), computed once per session."""
     from nmsgen.studies import preflex
 
-    variants, _ = preflex.run()
-    return variants
+    return preflex.run().variants
 
 
 @pytest.fixture(scope="session")

@@ -11,10 +11,8 @@ from nmsgen.studies import preflex
 
 @pytest.fixture(scope="module")
 def variants():
-    result = preflex.load_variants()
-    for name in ("II", "III", "IV"):
-        preflex.solve_patterns(result[name])
-    return result
+    models = preflex.load_models()
+    return {name: preflex.solve_patterns(models[name]) for name in ("II", "III", "IV")}
 
 
 @pytest.mark.parametrize("name, pattern", [("II", "D"), ("III", "E"), ("IV", "D")])

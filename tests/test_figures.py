@@ -28,14 +28,13 @@ UNIT = re.compile(r"\((?:[^()]*\b)?(m|mm|N|ms|s|deg|L0|L0/s|L0T|F0|rad/s²)(?:[^
 
 @pytest.fixture(scope="module")
 def study():
-    variants, _ = preflex.run()
-    return variants
+    return preflex.run().variants
 
 
 @pytest.fixture(scope="module")
 def muscle_results():
-    _, curves, b1, fv = muscle.run()
-    return curves, b1, fv
+    results = muscle.run()
+    return results.curves, results.stretch, results.force_velocity
 
 
 def _rendered(fig):

@@ -36,9 +36,7 @@ TOLERANCE = 0.005
 
 @functools.lru_cache(maxsize=None)
 def set_iv():
-    variant = preflex.Variant("IV", derive(load_spec(bundled_spec("preflex_arm_tendons"))).compile())
-    preflex.solve_patterns(variant)
-    return variant
+    return preflex.solve_patterns(derive(load_spec(bundled_spec("preflex_arm_tendons"))).compile())
 
 
 @pytest.fixture(scope="module")
@@ -246,9 +244,8 @@ def test_unknown_tendon_rule_is_one_clear_error(arm):
 
 @pytest.fixture(scope="module")
 def set_iii():
-    variant = preflex.Variant("III", derive(with_muscle_properties(load_spec(bundled_spec("preflex_arm")),
+    variant = preflex.solve_patterns(derive(with_muscle_properties(load_spec(bundled_spec("preflex_arm")),
                                                                    "III")).compile())
-    preflex.solve_patterns(variant)
     return variant.model, variant.parameters["C"]
 
 
@@ -295,8 +292,7 @@ def test_no_viscosity_is_a_zero_reading_not_a_failed_fit():
     # Set I (constant force): moving forces are only the velocity products, even in the velocity;
     # the fit is zero with residual 1, reported as zero without a warning.
     spec = with_muscle_properties(load_spec(bundled_spec("preflex_arm")), "I")
-    variant = preflex.Variant("I", derive(spec).compile())
-    preflex.solve_patterns(variant)
+    variant = preflex.solve_patterns(derive(spec).compile())
     probe = EndpointImpedance(variant.model, "hand", variant.parameters["A"])
     with warnings.catch_warnings():
         warnings.simplefilter("error")

@@ -14,7 +14,7 @@ def results():
 
 
 def test_b1_fascicles_shorten_while_the_whole_muscle_lengthens(results):
-    _, _, b1, _ = results
+    b1 = results.stretch
     active = b1.time > muscle.ACTIVATION_ON
     assert np.all(np.diff(b1.path_length) > 0)                  # the unit is stretched throughout
     assert b1.most_negative_velocity < -0.01                    # ... and yet the fascicle shortens
@@ -23,25 +23,25 @@ def test_b1_fascicles_shorten_while_the_whole_muscle_lengthens(results):
 
 
 def test_b1_lumping_the_series_elasticity_mispredicts_force(results):
-    _, _, b1, _ = results
+    b1 = results.stretch
     assert b1.force_error > 0.10
 
 
 def test_b2_congruent_only_with_the_compression_element_accounted_for(results):
-    _, _, _, fv = results
+    fv = results.force_velocity
     assert fv.accounted_spread < muscle.CONGRUENT < muscle.INCONGRUENT < fv.naive_spread
     # The excluded (clipped) velocities are those where 0.67 L0 can no longer pull.
     assert -2.0 < fv.velocities.min() < -0.5
 
 
 def test_b3_lengthening_halves_depend_on_length(results):
-    _, _, _, fv = results
+    fv = results.force_velocity
     assert fv.shortening_spread < muscle.CONGRUENT
     assert fv.lengthening_spread > muscle.INCONGRUENT
 
 
 def test_curves_have_the_published_landmarks(results):
-    _, curves, _, _ = results
+    curves = results.curves
     assert curves.lengths[np.argmax(curves.active)] == pytest.approx(1.0, abs=0.01)
     assert np.all(curves.active_with_compression <= curves.active + 1e-12)
     assert np.interp(1.0, curves.tendon_lengths, curves.tendon_force) == pytest.approx(1.0, abs=2e-3)

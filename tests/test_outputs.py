@@ -13,6 +13,7 @@ from nmsgen import cli, output_files
 from nmsgen.cli import main
 from nmsgen.errors import OutputError
 from nmsgen.models import bundled_spec
+from nmsgen.studies.registry import Study
 
 ARM = str(bundled_spec("chapter_arm"))
 ANKLE = str(bundled_spec("ankle_3axis"))
@@ -113,12 +114,12 @@ def test_repeated_simulate_replaces_its_own_csv_and_says_so(tmp_path, capsys):
 # -- reproduce -o --------------------------------------------------------------------------
 
 def _fake_study(files: dict[str, str]):
-    def reproduce(directory):
+    def write(results, directory):
         for name, text in files.items():
             (Path(directory) / name).parent.mkdir(parents=True, exist_ok=True)
             (Path(directory) / name).write_text(text)
         return Path(directory) / "report.md"
-    return reproduce
+    return Study(name="muscle", description="writes the given files", run=lambda: None, write=write)
 
 
 def test_reproduce_replaces_an_older_run_and_says_what_it_replaced(tmp_path, capsys, monkeypatch):

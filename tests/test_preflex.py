@@ -143,10 +143,10 @@ def test_outputs_are_written(study, tmp_path):
     import csv
     import json
 
-    from nmsgen.studies.preflex_output import write_all
+    from nmsgen.studies.preflex_output import write
 
     variants, _ = study
-    report = write_all(variants, {"total": 1.0}, tmp_path).read_text()
+    report = write(preflex.PreflexResults(variants=variants, timings={"total": 1.0}), tmp_path).read_text()
     for claim, _ in preflex.CLAIMS.values():
         assert claim in report
     for stem in ("preflex_fig_10_13A_hand_paths", "preflex_fig_10_13B_stick_figures", "preflex_fig_10_14_impedance",

@@ -262,18 +262,30 @@ def _verdict(holds: bool) -> str:
     return "**reproduced**" if holds else "**not reproduced**"
 
 
-def run() -> tuple[CompiledModel, Curves, StretchResult, ForceVelocity]:
+@dataclass(frozen=True)
+class MuscleResults:
+    """Examples B1–B3's measurements: the ergometer model, the component curves, the B1 stretch
+    and the force–velocity curves of B2/B3."""
+
+    model: CompiledModel
+    curves: Curves
+    stretch: StretchResult
+    force_velocity: ForceVelocity
+
+
+def run() -> MuscleResults:
     """All measurements (no files written)."""
     model = load(bundled_spec("ergometer")).compile()
     ergometer = Ergometer(model)
-    return model, curves(ergometer), stretch_with_activation(model, ergometer), force_velocity_curves(ergometer)
+    return MuscleResults(model=model, curves=curves(ergometer), stretch=stretch_with_activation(model, ergometer),
+                         force_velocity=force_velocity_curves(ergometer))
 
 
-def reproduce(directory: str | Path) -> Path:
+def write(results: MuscleResults, directory: str | Path) -> Path:
     """Write ``muscle.md`` and the figures (PNG, SVG) into ``directory``; return the report."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    _, c, b1, fv = run()
+    c, b1, fv = results.curves, results.stretch, results.force_velocity
     figures = _figures(c, b1, fv, directory)
     shortens = b1.most_negative_velocity < -0.01
     lumping = b1.force_error > 0.10

@@ -22,20 +22,24 @@ its start at 100 ms.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
+from ..analyses.posture import holding_activations
 from ..compiled import CompiledModel
 from ..impedance import EndpointImpedance, directions, ellipse
 from ..models import bundled_spec
 from ..muscle import components
 from ..simulate import simulate_batch
-from ..spec import load_spec, with_muscle_properties
+from ..spec import Spec, load_spec, with_muscle_properties
 from ..symbolic_model import derive
+from .options import Knockout
 
 PATTERNS = ("A", "B", "C", "D", "E")
 SETS = ("I", "II", "III", "IV")
@@ -78,39 +82,73 @@ CLAIMS = {
 }
 
 
-@dataclass
+@dataclass(frozen=True)
+class Patterns:
+    """One property set's activation patterns (by pattern letter): the activations, a_min, the
+    largest generalized force left at the initial posture (N m) and the parameter vector."""
+
+    model: CompiledModel
+    activations: dict[str, dict[str, float]]
+    a_min: dict[str, float]
+    residual: dict[str, float]
+    parameters: dict[str, np.ndarray]
+
+
+@dataclass(frozen=True)
+class Motion:
+    """One property set's simulations: hand paths and states by (pattern, direction), (T, 2) and
+    (T, n_states), and each pattern's largest unperturbed hand deviation (m)."""
+
+    hand: dict[tuple[str, str], np.ndarray]
+    states: dict[tuple[str, str], np.ndarray]
+    still: dict[str, float]
+
+
+@dataclass(frozen=True)
 class Variant:
-    """One property set: its compiled model, patterns, parameter vectors and results."""
+    """One property set's results: its compiled model, patterns, parameter vectors, motions and
+    impedance (by pattern; empty for the extra sets)."""
 
     name: str
     model: CompiledModel
-    activations: dict[str, dict[str, float]] = field(default_factory=dict)
-    a_min: dict[str, float] = field(default_factory=dict)
-    residual: dict[str, float] = field(default_factory=dict)
-    parameters: dict[str, np.ndarray] = field(default_factory=dict)
-    hand: dict[tuple[str, str], np.ndarray] = field(default_factory=dict)       # (pattern, direction) -> (T, 2)
-    states: dict[tuple[str, str], np.ndarray] = field(default_factory=dict)   # (T, n_states)
-    still: dict[str, float] = field(default_factory=dict)                       # pattern -> max deviation (m)
-    impedance: dict[str, dict] = field(default_factory=dict)
+    activations: dict[str, dict[str, float]]
+    a_min: dict[str, float]
+    residual: dict[str, float]
+    parameters: dict[str, np.ndarray]
+    hand: dict[tuple[str, str], np.ndarray]      # (pattern, direction) -> (T, 2)
+    states: dict[tuple[str, str], np.ndarray]    # (T, n_states)
+    still: dict[str, float]                      # pattern -> max deviation (m)
+    impedance: dict[str, dict]
+
+
+@dataclass(frozen=True)
+class PreflexResults:
+    """The study's results: every property set's :class:`Variant`, timings (s) and, with a
+    knockout, the knocked-out study's results and the knockout's description."""
+
+    variants: dict[str, Variant]
+    timings: dict[str, float]
+    knocked: PreflexResults | None = None
+    knockout_description: str = ""
 
 
 def _progress(message: str) -> None:
     print(message, file=sys.stderr, flush=True)
 
 
-def load_variants(transform=None) -> dict[str, Variant]:
+def load_models(transform: Callable[[Spec], Spec] | None = None) -> dict[str, CompiledModel]:
     """Derive and compile every property set's model (I, II, III, FV-only from the no-tendon
     spec, IV from the tendon spec); ``transform`` (Spec -> Spec, e.g. a knockout) is applied last."""
     plain = load_spec(bundled_spec("preflex_arm"))
     tendons = load_spec(bundled_spec("preflex_arm_tendons"))
-    variants = {}
+    models = {}
     for name in SETS + EXTRA_SETS:
         spec = tendons if name == "IV" else with_muscle_properties(plain, name)
         if transform is not None:
             spec = transform(spec)
         _progress(f"  deriving and compiling property set {name}")
-        variants[name] = Variant(name, derive(spec).compile())
-    return variants
+        models[name] = derive(spec).compile()
+    return models
 
 
 def _pattern_form(pattern: str) -> tuple[dict[str, float], dict[str, float]]:
@@ -133,41 +171,23 @@ def _pattern_form(pattern: str) -> tuple[dict[str, float], dict[str, float]]:
     return fixed, direction
 
 
-def _static_torques(model: CompiledModel, x: np.ndarray, activations: dict[str, float],
-                    base: dict[str, float]) -> np.ndarray:
-    """Joint torques of the muscles' fascicle forces at rest (N m)."""
-    parameters = model.parameter_vector({**base, **{f"{m}.activation": a for m, a in activations.items()}})
-    torque = np.zeros(model.n_coordinates)
-    for muscle in FLEXORS + EXTENSORS:
-        out = model.muscle(muscle, x, parameters=parameters)
-        for j, joint in enumerate(model.coordinates):
-            torque[j] += out.get(f"moment_arm.{joint}", 0.0) * out["contractile_force"]
-    return torque
-
-
-def solve_patterns(variant: Variant) -> None:
+def solve_patterns(model: CompiledModel) -> Patterns:
     """The activation patterns by static equilibrium (see the module docstring)."""
-    model = variant.model
     x0 = np.array(model.initial_state)
-    gravity_only = model.parameter_vector({f"{m}.activation": 0.0 for m in FLEXORS + EXTENSORS})
-    zero = {m: 0.0 for m in FLEXORS + EXTENSORS}
-    # Gravity's generalized force: the forcing minus the muscles' own torques, all inactive.
-    needed = -(model.forcing(x0, parameters=gravity_only) - _static_torques(model, x0, zero, {}))
+    activations, a_min, residual, vectors = {}, {}, {}, {}
     for pattern in PATTERNS:
         fixed, direction = _pattern_form(pattern)
-        at_fixed = _static_torques(model, x0, fixed, {})
-        step = 0.1  # a probe that keeps every activation in [0, 1]; the static torques are linear in them
-        slope = (_static_torques(model, x0, {m: fixed[m] + step * direction[m] for m in fixed}, {}) - at_fixed) / step
-        s = float(np.linalg.lstsq(slope[:, None], needed - at_fixed, rcond=None)[0][0])
-        activations = {m: fixed[m] + s * direction[m] for m in fixed}
-        variant.activations[pattern] = activations
-        variant.a_min[pattern] = s
-        overrides = {f"{m}.activation": a for m, a in activations.items()}
+        # a probe of 0.1 keeps every activation in [0, 1]; the static torques are linear in them
+        holding = holding_activations(model, x0, FLEXORS + EXTENSORS, fixed, direction, probe=0.1)
+        activations[pattern] = holding.activations
+        a_min[pattern] = holding.scale
+        overrides = {f"{m}.activation": a for m, a in holding.activations.items()}
         if model.equilibrium_states:
-            overrides.update(_tendon_path_lengths(model, activations))
+            overrides.update(_tendon_path_lengths(model, holding.activations))
         parameters = model.parameter_vector(overrides)
-        variant.parameters[pattern] = parameters
-        variant.residual[pattern] = float(np.abs(model.forcing(x0, parameters=parameters)).max())
+        vectors[pattern] = parameters
+        residual[pattern] = float(np.abs(model.forcing(x0, parameters=parameters)).max())
+    return Patterns(model=model, activations=activations, a_min=a_min, residual=residual, parameters=vectors)
 
 
 def _tendon_path_lengths(model: CompiledModel, activations: dict[str, float]) -> dict[str, float]:
@@ -194,32 +214,37 @@ def volume(activations: dict[str, float], model: CompiledModel) -> float:
                for m, a in activations.items())
 
 
-def simulate_variant(variant: Variant) -> None:
-    """The three recoil directions and the unperturbed run for every pattern, as one batch."""
-    model = variant.model
-    runs, schedules, parameters = [], [], []
+def simulate_variant(model: CompiledModel, parameters: dict[str, np.ndarray]) -> Motion:
+    """The three recoil directions and the unperturbed run for every pattern (``parameters``: by
+    pattern), as one batch."""
+    runs, schedules, vectors = [], [], []
     for pattern in PATTERNS:
         for direction, (cx, cy) in list(DIRECTIONS.items()) + [("unperturbed", (0.0, 0.0))]:
             runs.append((pattern, direction))
             schedules.append({"recoil.x": [(0.0, RECOIL_FORCE * cx), (RECOIL_DURATION, 0.0)],
                               "recoil.y": [(0.0, RECOIL_FORCE * cy), (RECOIL_DURATION, 0.0)]})
-            parameters.append(variant.parameters[pattern])
-    batch = simulate_batch(model, DURATION, OUTPUT_STEP, None, schedules, parameters, rtol=1e-8, atol=1e-10)
+            vectors.append(parameters[pattern])
+    batch = simulate_batch(model, DURATION, OUTPUT_STEP, None, schedules, vectors, rtol=1e-8, atol=1e-10)
+    hands, all_states, still = {}, {}, {}
     for k, (pattern, direction) in enumerate(runs):
         states = batch.states[k]
-        hand = np.array([model.point("hand", x, parameters[k])[0] for x in states])
+        hand = np.array([model.point("hand", x, vectors[k])[0] for x in states])
         if direction == "unperturbed":
-            variant.still[pattern] = float(np.abs(hand - hand[0]).max())
+            still[pattern] = float(np.abs(hand - hand[0]).max())
         else:
-            variant.hand[(pattern, direction)] = hand
-            variant.states[(pattern, direction)] = states
+            hands[(pattern, direction)] = hand
+            all_states[(pattern, direction)] = states
+    return Motion(hand=hands, states=all_states, still=still)
 
 
-def impedance_variant(variant: Variant) -> None:
-    model = variant.model
+def impedance_variant(name: str, model: CompiledModel, parameters: dict[str, np.ndarray]) -> dict[str, dict]:
+    """Property set ``name``'s impedance at the initial posture under each pattern (``parameters``:
+    by pattern): measured and exact stiffness and viscosity, ellipses, and for sets III and IV the
+    viscosity by muscle and component."""
     x0 = np.array(model.initial_state)
+    impedance = {}
     for pattern in PATTERNS:
-        probe = EndpointImpedance(model, "hand", variant.parameters[pattern], tendon_rule=TENDON_RULE)
+        probe = EndpointImpedance(model, "hand", parameters[pattern], tendon_rule=TENDON_RULE)
         stiffness = probe.stiffness_by_displacement(x0, 0.01)
         viscosity = probe.viscosity_by_velocity(x0, 0.10)
         exact_k = probe.stiffness_jacobian(x0)
@@ -229,12 +254,12 @@ def impedance_variant(variant: Variant) -> None:
         fit_residual = float(np.linalg.norm(per_direction + (0.10 * directions(24)) @ b_fit.T)
                              / np.linalg.norm(per_direction))
         attribution = {}
-        if variant.name in ("III", "IV"):
+        if name in ("III", "IV"):
             # Which muscles and components produce the viscosity: mean |B_part v̂| over 8 directions.
             for d in directions(8):
                 for part, matrix in probe.viscosity_attribution(x0, d).items():
                     attribution[part] = attribution.get(part, 0.0) + np.linalg.norm(matrix @ d) / 8
-        variant.impedance[pattern] = {
+        impedance[pattern] = {
             "viscosity_attribution": attribution,
             "stiffness_measured": stiffness, "viscosity_measured": viscosity,
             "stiffness_jacobian": exact_k, "stiffness_jacobian_without_gravity": no_gravity_k,
@@ -243,6 +268,7 @@ def impedance_variant(variant: Variant) -> None:
             "stiffness_ellipse": ellipse(exact_k), "stiffness_ellipse_without_gravity": ellipse(no_gravity_k),
             "viscosity_ellipse": ellipse(b_fit),
         }
+    return impedance
 
 
 def displacement(variant: Variant, pattern: str, direction: str) -> float:
@@ -303,25 +329,41 @@ def evaluate_claims(variants: dict[str, Variant]) -> dict[str, dict]:
     return results
 
 
-def run(transform=None) -> tuple[dict[str, Variant], dict[str, float]]:
-    """Everything: models, patterns, simulations and impedances (``transform``: see
-    :func:`load_variants`). Returns the variants and timings (s)."""
+def _study(transform: Callable[[Spec], Spec] | None) -> PreflexResults:
+    """Models, patterns, simulations and impedances of every property set, timed (s)."""
     timings = {}
-    start = time.perf_counter()
-    variants = load_variants(transform)
+    begin = start = time.perf_counter()
+    models = load_models(transform)
     timings["derive_and_compile"] = time.perf_counter() - start
     start = time.perf_counter()
-    for variant in variants.values():
-        solve_patterns(variant)
+    patterns = {name: solve_patterns(model) for name, model in models.items()}
     timings["patterns"] = time.perf_counter() - start
     start = time.perf_counter()
-    for name, variant in variants.items():
+    motions = {}
+    for name, model in models.items():
         _progress(f"  simulating property set {name}: 5 patterns x (3 recoil directions + unperturbed)")
-        simulate_variant(variant)
+        motions[name] = simulate_variant(model, patterns[name].parameters)
     timings["simulations"] = time.perf_counter() - start
     start = time.perf_counter()
+    impedances = {}
     for name in SETS:
         _progress(f"  impedance of property set {name}: 5 patterns x 24 directions, measured and exact")
-        impedance_variant(variants[name])
+        impedances[name] = impedance_variant(name, models[name], patterns[name].parameters)
     timings["impedance"] = time.perf_counter() - start
-    return variants, timings
+    timings["total"] = time.perf_counter() - begin
+    variants = {name: Variant(name=name, model=model, activations=patterns[name].activations,
+                              a_min=patterns[name].a_min, residual=patterns[name].residual,
+                              parameters=patterns[name].parameters, hand=motions[name].hand,
+                              states=motions[name].states, still=motions[name].still,
+                              impedance=impedances.get(name, {}))
+                for name, model in models.items()}
+    return PreflexResults(variants=variants, timings=timings)
+
+
+def run(knockout: Knockout | None = None) -> PreflexResults:
+    """The whole study; with a ``knockout``, also the study knocked out (its ``knocked`` results)."""
+    baseline = _study(None)
+    if knockout is None:
+        return baseline
+    _progress(f"  knockout: {knockout.description}")
+    return dataclasses.replace(baseline, knocked=_study(knockout.transform), knockout_description=knockout.description)

@@ -13,7 +13,7 @@ from ..impedance import Ellipse
 from . import preflex
 from .figures import new_figure, save
 from .markdown import table
-from .preflex import CLAIMS, DIRECTIONS, EXTRA_SETS, PATTERNS, SETS, Variant
+from .preflex import CLAIMS, DIRECTIONS, EXTRA_SETS, PATTERNS, SETS, PreflexResults, Variant
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -370,8 +370,8 @@ def write_report(variants: dict[str, Variant], claims: dict[str, dict], timings:
     return report
 
 
-def write_all(variants: dict[str, Variant], timings: dict[str, float], directory: Path) -> Path:
-    """Figures (PNG and SVG), tables (CSV, JSON) and the report of finished study results."""
+def _write_study(variants: dict[str, Variant], timings: dict[str, float], directory: Path) -> Path:
+    """Figures (PNG and SVG), tables (CSV, JSON) and the report of one run's property sets."""
     directory.mkdir(parents=True, exist_ok=True)
     claims = preflex.evaluate_claims(variants)
     preflex._progress("  writing figures and tables")
@@ -415,20 +415,12 @@ def write_knockout_report(baseline: dict[str, Variant], knocked: dict[str, Varia
     return report
 
 
-def reproduce(directory: str | Path, transform=None, description: str = "") -> Path:
-    """Run the study and write the report, figures and tables into ``directory``. With a
-    ``transform`` (a knockout, Spec -> Spec), also run it knocked out and compare."""
-    import time
-
-    start = time.perf_counter()
-    variants, timings = preflex.run()
-    timings["total"] = time.perf_counter() - start
-    report = write_all(variants, timings, Path(directory))
-    if transform is None:
+def write(results: PreflexResults, directory: str | Path) -> Path:
+    """Write the report, figures and tables of finished results into ``directory``; with a
+    knockout, the knocked-out study's into ``knockout/`` and the comparison (whose path is returned)."""
+    directory = Path(directory)
+    report = _write_study(results.variants, results.timings, directory)
+    if results.knocked is None:
         return report
-    preflex._progress(f"  knockout: {description}")
-    start = time.perf_counter()
-    knocked, knocked_timings = preflex.run(transform)
-    knocked_timings["total"] = time.perf_counter() - start
-    write_all(knocked, knocked_timings, Path(directory) / "knockout")
-    return write_knockout_report(variants, knocked, description, Path(directory))
+    _write_study(results.knocked.variants, results.knocked.timings, directory / "knockout")
+    return write_knockout_report(results.variants, results.knocked.variants, results.knockout_description, directory)

@@ -21,7 +21,7 @@ import numpy as np
 from ..chapter_forms import three_segment_form, two_segment_form
 from ..compiled import CompiledModel
 from ..models import bundled_spec
-from ..symbolic_model import SymbolicModel, load
+from ..symbolic_model import load
 from .figures import new_figure, save
 from .markdown import table
 
@@ -118,24 +118,49 @@ def _soleus_table(results: list[PostureResult]) -> list[str]:
                    f"{r.three_segment_knee:+.3f}", "yes" if r.knee_extends else "no"] for r in results])
 
 
-def _equation_block(model: SymbolicModel) -> str:
-    return f"$$\n{model.equations_latex()}\n$$"
+def _equation_block(latex: str) -> str:
+    return f"$$\n{latex}\n$$"
 
 
-def reproduce(directory: str | Path) -> Path:
-    """Write ``zajac_gordon.md`` and its figure into ``directory``; return the report's path."""
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
+@dataclass(frozen=True)
+class ZajacGordonResults:
+    """Example A1's results: the derived equations (LaTeX), the residuals of the chapter's forms,
+    the soleus accelerations at each posture and the 3-segment model (for the posture figure)."""
+
+    two_segment_latex: str
+    three_segment_latex: str
+    two_segment_residual: tuple
+    two_segment_agrees: bool
+    three_segment_residual: tuple
+    three_segment_agrees: bool
+    typo_residual: tuple
+    postures: tuple[PostureResult, ...]
+    three_segment: CompiledModel
+
+
+def run() -> ZajacGordonResults:
+    """Derive both models, check them against the chapter's forms, apply the soleus torque."""
     symbolic2 = load(bundled_spec("zajac_gordon_2seg"))
     symbolic3 = load(bundled_spec("zajac_gordon_3seg"))
     form2, form3 = two_segment_form(symbolic2), three_segment_form(symbolic3)
     typo_residual = three_segment_form(symbolic3, typo=True).residual()
     two, three = symbolic2.compile(), symbolic3.compile()
-    results = soleus_results(two, three)
-    figure = _figure(three, results, directory)
-    ankle_both = all(r.two_segment_ankle > 0 and r.three_segment_ankle > 0 for r in results)
-    knee_all = all(r.knee_extends for r in results)
-    extends_where = [f"{r.ankle_deg:g}°/{r.knee_deg:g}°" for r in results if r.knee_extends]
+    return ZajacGordonResults(
+        two_segment_latex=symbolic2.equations_latex(), three_segment_latex=symbolic3.equations_latex(),
+        two_segment_residual=tuple(form2.residual()), two_segment_agrees=form2.agrees(),
+        three_segment_residual=tuple(form3.residual()), three_segment_agrees=form3.agrees(),
+        typo_residual=tuple(typo_residual), postures=tuple(soleus_results(two, three)), three_segment=three)
+
+
+def write(results: ZajacGordonResults, directory: str | Path) -> Path:
+    """Write ``zajac_gordon.md`` and its figure into ``directory``; return the report's path."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    figure = _figure(results.three_segment, list(results.postures), directory)
+    postures = results.postures
+    ankle_both = all(r.two_segment_ankle > 0 and r.three_segment_ankle > 0 for r in postures)
+    knee_all = all(r.knee_extends for r in postures)
+    extends_where = [f"{r.ankle_deg:g}°/{r.knee_deg:g}°" for r in postures if r.knee_extends]
     lines = [
         "# Example A1 — Zajac & Gordon: two vs three segments",
         "",
@@ -147,30 +172,30 @@ def reproduce(directory: str | Path) -> Path:
         "",
         "Two segments:",
         "",
-        _equation_block(symbolic2),
+        _equation_block(results.two_segment_latex),
         "",
         "Three segments:",
         "",
-        _equation_block(symbolic3),
+        _equation_block(results.three_segment_latex),
         "",
         "## Check against the chapter's form",
         "",
         "Rewritten in absolute segment angles θ (θ1 = shank, θ2 = rest of body) and with the",
         "chapter's θ̈ substituted into (AᵀMA) θ̈ = Aᵀf, the residual simplifies to:",
         "",
-        f"- eq. 10.1 (two segments): `{list(form2.residual())}` → "
-        f"{'**agrees**' if form2.agrees() else '**disagrees**'}",
+        f"- eq. 10.1 (two segments): `{list(results.two_segment_residual)}` → "
+        f"{'**agrees**' if results.two_segment_agrees else '**disagrees**'}",
         f"- eqs. 10.2–10.3 (three segments, β = [Ĩ1Ĩ2 − Ĩcs²cos²(θ1−θ2)]/(Ĩ1Ĩ2)): "
-        f"`{list(form3.residual())}` → {'**agrees**' if form3.agrees() else '**disagrees**'}",
+        f"`{list(results.three_segment_residual)}` → {'**agrees**' if results.three_segment_agrees else '**disagrees**'}",
         f"- the same with β's denominator as printed in the chapter (Ĩ1·Ĩ, read as Ĩ1·Ĩ1): residual "
-        f"{'zero' if all(r == 0 for r in typo_residual) else 'non-zero'} — the printed β is a typo for Ĩ1·Ĩ2.",
+        f"{'zero' if all(r == 0 for r in results.typo_residual) else 'non-zero'} — the printed β is a typo for Ĩ1·Ĩ2.",
         "",
         "## Soleus: an ankle-only plantarflexor torque",
         "",
         f"Accelerations induced by {SOLEUS_TORQUE:g} N m of ankle plantarflexor torque alone, at zero",
         "velocity (rad/s²; ankle + = extension; knee − = extension).",
         "",
-        *_soleus_table(results),
+        *_soleus_table(list(postures)),
         "",
         "Claim: the torque extends the ankle in both models — "
         + ("**reproduced** at every posture." if ankle_both else "**not reproduced** at every posture."),

@@ -1,0 +1,77 @@
+"""The chapter's studies, as ``nmsgen reproduce`` finds them.
+
+A study is a module of :mod:`nmsgen.studies` with ``run(<options>) -> results`` (an immutable
+record; computes, writes nothing) and ``write(results, directory) -> report path`` (writes only).
+Adding a study = that module + one :class:`Study` entry in :data:`STUDIES`; the command line takes
+its choices, help and accepted options from here. An option is a keyword of ``run`` named in
+:data:`nmsgen.studies.options.OPTIONS`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+from ..errors import NmsgenError
+from . import moment_arms, muscle, preflex, preflex_output, zajac_gordon
+from .options import OPTIONS
+
+
+class StudyOptionError(NmsgenError):
+    """A study was given an option it does not take."""
+
+    def __init__(self, study: str, option: str, message: str) -> None:
+        super().__init__(message)
+        self.study, self.option = study, option
+
+
+@dataclass(frozen=True)
+class Study:
+    """One reproducible study: its command-line name, a one-line description, ``run`` (options
+    as keyword arguments -> results), ``write`` (results, directory -> report path) and the
+    options ``run`` accepts."""
+
+    name: str
+    description: str
+    run: Callable[..., Any]
+    write: Callable[[Any, Path], Path]
+    options: tuple[str, ...] = ()
+
+
+STUDIES: dict[str, Study] = {study.name: study for study in (
+    Study(name="preflex", description="section 3: preflexes of a perturbed 3-segment arm with six muscles",
+          run=preflex.run, write=preflex_output.write, options=("knockout",)),
+    Study(name="zajac-gordon", description="example A1: an ankle-only torque in 2- vs 3-segment standing models",
+          run=zajac_gordon.run, write=zajac_gordon.write),
+    Study(name="muscle", description="examples B1-B3: isolated-muscle experiments on the ergometer",
+          run=muscle.run, write=muscle.write),
+    Study(name="moment-arms", description="example A2: multi-axis moment arms of a three-axis ankle",
+          run=moment_arms.run, write=moment_arms.write),
+)}
+
+
+def study(name: str) -> Study:
+    """The registered study ``name``."""
+    if name not in STUDIES:
+        raise NmsgenError(f"unknown study '{name}'; studies: {', '.join(STUDIES)}")
+    return STUDIES[name]
+
+
+def check_options(name: str, options: Mapping[str, object]) -> None:
+    """Refuse (:class:`StudyOptionError`, naming the study and the option) any of ``options``
+    that study ``name`` does not take."""
+    entry = study(name)
+    for option in options:
+        if option not in entry.options:
+            takers = [s.name for s in STUDIES.values() if option in s.options]
+            what = OPTIONS.get(option, f"the option '{option}'")
+            only = f" (only {', '.join(takers)} {'does' if len(takers) == 1 else 'do'})" if takers else ""
+            raise StudyOptionError(name, option, f"the study '{name}' does not take {what}{only}")
+
+
+def run_and_write(name: str, directory: str | Path, **options: object) -> Path:
+    """Run study ``name`` with ``options`` (checked) and write its results into ``directory``;
+    the report's path."""
+    check_options(name, options)
+    entry = study(name)
+    return entry.write(entry.run(**options), Path(directory))
