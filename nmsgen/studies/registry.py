@@ -68,10 +68,3 @@ def check_options(name: str, options: Mapping[str, object]) -> None:
             only = f" (only {', '.join(takers)} {'does' if len(takers) == 1 else 'do'})" if takers else ""
             raise StudyOptionError(name, option, f"the study '{name}' does not take {what}{only}")
 
-
-def run_and_write(name: str, directory: str | Path, **options: object) -> Path:
-    """Run study ``name`` with ``options`` (checked) and write its results into ``directory``;
-    the report's path."""
-    check_options(name, options)
-    entry = study(name)
-    return entry.write(entry.run(**options), Path(directory))

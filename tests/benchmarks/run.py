@@ -329,7 +329,8 @@ def section_preflex(opensim_python: str | None, repeats: int, opensim_repeats: i
 
     print("\n## 7. The preflex study (section 3 of the chapter)")
     start = time.perf_counter()
-    variants, timings = preflex.run()
+    results = preflex.run()
+    variants, timings = results.variants, results.timings
     cold = time.perf_counter() - start
     print(f"cold, whole study (derive + compile 5 models, patterns, 100 simulations, 20 impedances): {cold:.1f} s "
           f"({', '.join(f'{k} {v:.1f} s' for k, v in timings.items())})")
