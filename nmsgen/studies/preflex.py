@@ -12,13 +12,17 @@ Activation patterns are computed from each model by a static-equilibrium solve: 
 fixed part plus an unknown multiple s of a direction (A: s on the biarticular flexor; C: 0.70 on
 both biarticulars, +s/2 on the flexor and −s/2 on the extensor; ...), and s — the minimal
 activation a_min — is what makes the muscles' static joint torques cancel gravity (linear least
-squares over the two joints; the residual is reported). With tendons, each muscle's path length
+squares over the two joints, :func:`nmsgen.analyses.posture.holding_activations`; the residual is
+reported). With tendons, each muscle's path length
 at the initial posture is then set so that the fascicle sits at 0.9 L0 in equilibrium with its
 tendon under that pattern.
 
 Claims of section 3.4 and the measures that judge them (thresholds fixed from the chapter's
 wording before any result was looked at) are in :data:`CLAIMS`; d is the hand's distance from
 its start at 100 ms.
+
+:func:`run` computes everything into an immutable :class:`PreflexResults`;
+:func:`nmsgen.studies.preflex_output.write` writes its report, figures and tables.
 """
 from __future__ import annotations
 
