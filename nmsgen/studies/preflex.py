@@ -136,7 +136,8 @@ class PreflexResults:
     knockout_description: str = ""
 
 
-def _progress(message: str) -> None:
+def progress(message: str) -> None:
+    """One line of progress on standard error (the study takes tens of seconds)."""
     print(message, file=sys.stderr, flush=True)
 
 
@@ -150,7 +151,7 @@ def load_models(transform: Callable[[Spec], Spec] | None = None) -> dict[str, Co
         spec = tendons if name == "IV" else with_muscle_properties(plain, name)
         if transform is not None:
             spec = transform(spec)
-        _progress(f"  deriving and compiling property set {name}")
+        progress(f"  deriving and compiling property set {name}")
         models[name] = derive(spec).compile()
     return models
 
@@ -345,13 +346,13 @@ def _study(transform: Callable[[Spec], Spec] | None) -> PreflexResults:
     start = time.perf_counter()
     motions = {}
     for name, model in models.items():
-        _progress(f"  simulating property set {name}: 5 patterns x (3 recoil directions + unperturbed)")
+        progress(f"  simulating property set {name}: 5 patterns x (3 recoil directions + unperturbed)")
         motions[name] = simulate_variant(model, patterns[name].parameters)
     timings["simulations"] = time.perf_counter() - start
     start = time.perf_counter()
     impedances = {}
     for name in SETS:
-        _progress(f"  impedance of property set {name}: 5 patterns x 24 directions, measured and exact")
+        progress(f"  impedance of property set {name}: 5 patterns x 24 directions, measured and exact")
         impedances[name] = impedance_variant(name, models[name], patterns[name].parameters)
     timings["impedance"] = time.perf_counter() - start
     timings["total"] = time.perf_counter() - begin
@@ -369,5 +370,5 @@ def run(knockout: Knockout | None = None) -> PreflexResults:
     baseline = _study(None)
     if knockout is None:
         return baseline
-    _progress(f"  knockout: {knockout.description}")
+    progress(f"  knockout: {knockout.description}")
     return dataclasses.replace(baseline, knocked=_study(knockout.transform), knockout_description=knockout.description)

@@ -374,7 +374,7 @@ def _write_study(variants: dict[str, Variant], timings: dict[str, float], direct
     """Figures (PNG and SVG), tables (CSV, JSON) and the report of one run's property sets."""
     directory.mkdir(parents=True, exist_ok=True)
     claims = preflex.evaluate_claims(variants)
-    preflex._progress("  writing figures and tables")
+    preflex.progress("  writing figures and tables")
     figures = {"Fig. 10.13A": figure_hand_paths(variants, directory), "Fig. 10.13B": figure_stick(variants, directory),
                "Fig. 10.14": figure_ellipses(variants, directory),
                "operating points": figure_operating_points(variants, directory)}
