@@ -15,7 +15,8 @@ from matplotlib.container import BarContainer
 from nmsgen.induced import induced_accelerations
 from nmsgen.studies import muscle, preflex, preflex_output
 from nmsgen.studies.induced_figure import induced_figure
-from nmsgen.studies.moment_arms import sweep, sweep_figure
+from nmsgen.analyses.moment_arms import sweep
+from nmsgen.studies.moment_arms import sweep_figure
 from nmsgen.studies.zajac_gordon import posture_figure, soleus_results
 
 from conftest import compiled_bundled
@@ -27,14 +28,13 @@ UNIT = re.compile(r"\((?:[^()]*\b)?(m|mm|N|ms|s|deg|L0|L0/s|L0T|F0|rad/s²)(?:[^
 
 @pytest.fixture(scope="module")
 def study():
-    variants, _ = preflex.run()
-    return variants
+    return preflex.run().variants
 
 
 @pytest.fixture(scope="module")
 def muscle_results():
-    _, curves, b1, fv = muscle.run()
-    return curves, b1, fv
+    results = muscle.run()
+    return results.curves, results.stretch, results.force_velocity
 
 
 def _rendered(fig):

@@ -13,8 +13,7 @@ measures, fixed before the results were looked at:
    falls monotonically in magnitude as the joint abducts from neutral and reaches zero inside
    the range of motion.
 
-:func:`sweep` is the general tool: any muscle of any model, any coordinate
-(``nmsgen moment-arms SPEC --muscle NAME --joint NAME``).
+The sweeps themselves are the general analysis :mod:`nmsgen.analyses.moment_arms`.
 """
 from __future__ import annotations
 
@@ -25,8 +24,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..analyses.moment_arms import Sweep, dominant_axes, sweep
 from ..compiled import CompiledModel
-from ..errors import ModelError
 from ..models import bundled_spec
 from ..symbolic_model import load
 from .figures import new_figure, save
@@ -37,53 +36,26 @@ if TYPE_CHECKING:
 
 
 @dataclass(frozen=True)
-class Sweep:
-    """Moment arms (m) of ``muscle`` about each crossed coordinate, as ``coordinate`` varies (rad)."""
+class MuscleAxes:
+    """One muscle's moment arms at neutral (m, by coordinate) and dominant-axis shares (0..1)."""
 
     muscle: str
-    coordinate: str
-    angles: np.ndarray
-    moment_arms: dict[str, np.ndarray]
+    neutral_moment_arms: dict[str, float]
+    dominant_shares: dict[str, float]
 
 
-def sweep(model: CompiledModel, muscle: str, coordinate: str, points: int = 61) -> Sweep:
-    """Vary ``coordinate`` over its range of motion (±90° from its initial angle if it has none),
-    the other coordinates at their initial angles."""
-    if muscle not in model.muscles:
-        raise ModelError(f"model '{model.name}' has no muscle '{muscle}'; muscles: {', '.join(model.muscles) or 'none'}")
-    if coordinate not in model.coordinates:
-        raise ModelError(f"model '{model.name}' has no joint coordinate '{coordinate}'; "
-                         f"coordinates: {', '.join(model.coordinates)}")
-    index = model.coordinates.index(coordinate)
-    start = np.array(model.initial_state)
-    low, high = model.joint_ranges[index] or (start[index] - math.pi / 2, start[index] + math.pi / 2)
-    angles = np.linspace(low, high, points)
-    crossed = [c for c in model.coordinates if f"moment_arm.{c}" in model.muscles[muscle]]
-    if not crossed:
-        raise ModelError(f"muscle '{muscle}' crosses no joint")
-    arms = {c: np.empty(points) for c in crossed}
-    for k, angle in enumerate(angles):
-        state = start.copy()
-        state[index] = angle
-        out = model.muscle(muscle, state)
-        for c in crossed:
-            arms[c][k] = out[f"moment_arm.{c}"]
-    return Sweep(muscle, coordinate, angles, arms)
+@dataclass(frozen=True)
+class MomentArmsResults:
+    """Example A2's sweeps, claim measures and per-muscle table (no files)."""
 
-
-def dominant_axes(model: CompiledModel, muscle: str) -> dict[str, float]:
-    """Share of the sampled postures (each coordinate swept over its range) at which each axis
-    has the largest moment arm in magnitude."""
-    counts: dict[str, int] = {}
-    total = 0
-    for coordinate in model.coordinates:
-        result = sweep(model, muscle, coordinate, 31)
-        table = np.abs(np.array([result.moment_arms[c] for c in result.moment_arms]))
-        for column in table.T:
-            axis = list(result.moment_arms)[int(np.argmax(column))]
-            counts[axis] = counts.get(axis, 0) + 1
-            total += 1
-    return {axis: counts.get(axis, 0) / total for axis in model.coordinates}
+    peroneus: Sweep                 # peroneus brevis vs flexion
+    abductor: Sweep                 # abductor vs ab/adduction
+    peroneus_ratio: np.ndarray      # |r_adduction| / |r_flexion| of peroneus brevis over flexion
+    abducting: np.ndarray           # abductor's ab/adduction moment arm (m), from neutral towards abduction
+    zero_angle: float | None        # rad, where it crosses zero (None: not in the range of motion)
+    flexor_has_larger_other_axis: bool   # claim 1
+    abductor_shrinks_to_zero: bool       # claim 2
+    muscles: tuple[MuscleAxes, ...]
 
 
 def sweep_figure(result: Sweep, title: str) -> Figure:
@@ -106,17 +78,20 @@ def figure_sweep(result: Sweep, directory: Path, stem: str, title: str) -> Path:
     return save(sweep_figure(result, title), directory, stem)
 
 
-def reproduce(directory: str | Path) -> Path:
-    """Write ``moment_arms.md`` and Figs. 10.3/10.4-style sweeps (PNG, SVG) into ``directory``."""
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
+def _muscle_axes(model: CompiledModel) -> tuple[MuscleAxes, ...]:
+    rows = []
+    for muscle in model.muscles:
+        shares = dominant_axes(model, muscle)
+        out = model.muscle(muscle, model.initial_state)
+        rows.append(MuscleAxes(muscle, {c: out[f"moment_arm.{c}"] for c in model.coordinates}, shares))
+    return tuple(rows)
+
+
+def run() -> MomentArmsResults:
+    """The sweeps of ``ankle_3axis.toml`` and the claims' measures (no files written)."""
     model = load(bundled_spec("ankle_3axis")).compile()
     peroneus = sweep(model, "peroneus_brevis", "flexion")
     abductor = sweep(model, "abductor", "adduction")
-    figures = [figure_sweep(peroneus, directory, "moment_arms_fig_10_3_peroneus_brevis",
-                            "Peroneus brevis: moment arms about three axes vs flexion (Fig. 10.3)"),
-               figure_sweep(abductor, directory, "moment_arms_fig_10_4_abductor",
-                            "Abductor: moment arms vs ab/adduction (Fig. 10.4)")]
     ratio = np.abs(peroneus.moment_arms["adduction"]) / np.maximum(np.abs(peroneus.moment_arms["flexion"]), 1e-12)
     claim1 = bool(np.all(ratio > 1))
     neutral = int(np.argmin(np.abs(abductor.angles)))
@@ -132,12 +107,25 @@ def reproduce(directory: str | Path) -> Path:
                            np.interp(0.0, [abducting[k + 1], abducting[k]], [angles[k + 1], angles[k]]))
     before_zero = magnitude[:crossing[0] + 1] if len(crossing) else magnitude
     claim2 = bool(len(crossing) and np.all(np.diff(before_zero) < 0))
+    return MomentArmsResults(peroneus=peroneus, abductor=abductor, peroneus_ratio=ratio, abducting=abducting,
+                             zero_angle=zero_angle, flexor_has_larger_other_axis=claim1,
+                             abductor_shrinks_to_zero=claim2, muscles=_muscle_axes(model))
+
+
+def write(results: MomentArmsResults, directory: str | Path) -> Path:
+    """Write ``moment_arms.md`` and Figs. 10.3/10.4-style sweeps (PNG, SVG) into ``directory``."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    peroneus, abductor, ratio, abducting = results.peroneus, results.abductor, results.peroneus_ratio, results.abducting
+    claim1, claim2, zero_angle = results.flexor_has_larger_other_axis, results.abductor_shrinks_to_zero, results.zero_angle
+    figures = [figure_sweep(peroneus, directory, "moment_arms_fig_10_3_peroneus_brevis",
+                            "Peroneus brevis: moment arms about three axes vs flexion (Fig. 10.3)"),
+               figure_sweep(abductor, directory, "moment_arms_fig_10_4_abductor",
+                            "Abductor: moment arms vs ab/adduction (Fig. 10.4)")]
     rows = []
-    for muscle in model.muscles:
-        shares = dominant_axes(model, muscle)
-        out = model.muscle(muscle, model.initial_state)
-        arms = ", ".join(f"{c} {1e3 * out[f'moment_arm.{c}']:+.1f}" for c in model.coordinates)
-        rows.append([muscle, arms, ", ".join(f"{c} {100 * v:.0f} %" for c, v in shares.items())])
+    for row in results.muscles:
+        arms = ", ".join(f"{c} {1e3 * r:+.1f}" for c, r in row.neutral_moment_arms.items())
+        rows.append([row.muscle, arms, ", ".join(f"{c} {100 * v:.0f} %" for c, v in row.dominant_shares.items())])
     lines = [
         "# Example A2 — multi-axis moment arms", "",
         "Brown & Loeb (2000), example A2 (Figs. 10.3, 10.4), after Young, Scott & Loeb (1993). Model: "
