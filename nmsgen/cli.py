@@ -20,13 +20,13 @@ from .errors import ModelError, NmsgenError, ValueRuleError
 
 
 def _derive(args: argparse.Namespace) -> None:
-    from .symbolic_model import load
+    from .symbolic import load
 
     model = load(args.spec)
     if args.latex:
         print(model.equations_latex())
         return
-    print(f"model {model.name}: coordinates {', '.join(model.joint_names)}")
+    print(f"model {model.name}: coordinates {', '.join(model.coordinate_names)}")
     print(f"inputs: {', '.join(model.input_names)}")
     print("parameters: " + ", ".join(f"{p.name}={p.default:g}" for p in model.parameters))
     print("\nM(q) u' = f(q, u, r) with")
@@ -41,7 +41,7 @@ def _derive(args: argparse.Namespace) -> None:
 def _generate(args: argparse.Namespace) -> None:
     from .codegen import write_module
     from .output_files import check_directory_target
-    from .symbolic_model import load
+    from .symbolic import load
 
     check_directory_target(args.output, "-o", whole_run=False)
     path = write_module(load(args.spec), args.output, force=args.force)
@@ -154,15 +154,15 @@ def _inputs(compiled, texts: list[str]) -> dict:
 def _simulate(args: argparse.Namespace) -> None:
     from .output_files import check_file_target, write_file
     from .simulate import simulate, trajectory_warnings
+    from .pipeline import build
     from .spec import load_spec
-    from .symbolic_model import derive
 
     _check_simulate_options(args)
     output = check_file_target(args.output, "-o", args.force)
     spec = load_spec(args.spec)
     transform, _ = _knockout(args)
     spec = transform(spec) if transform else spec
-    compiled = derive(spec).compile()
+    compiled = build(spec)
     start, parameters = _state_and_parameters(compiled, args.set)
     inputs = _inputs(compiled, args.input)
     try:
@@ -223,9 +223,9 @@ def _state_and_parameters(compiled, assignments: list[str]):
 
 def _induced(args: argparse.Namespace) -> None:
     from .induced import induced_accelerations
-    from .symbolic_model import load
+    from .pipeline import build
 
-    compiled = load(args.spec).compile()
+    compiled = build(args.spec)
     stem = f"{compiled.name}_induced_accelerations"
     if args.output:
         _check_figure_targets(args.output, stem, args.force)
@@ -254,12 +254,12 @@ MAX_SWEEP_POINTS = 100_000
 
 
 def _moment_arms(args: argparse.Namespace) -> None:
+    from .pipeline import build
     from .studies.moment_arms import figure_sweep, sweep
-    from .symbolic_model import load
 
     if not 2 <= args.points <= MAX_SWEEP_POINTS:
         raise NmsgenError(f"--points {args.points}: must be between 2 and {MAX_SWEEP_POINTS}")
-    compiled = load(args.spec).compile()
+    compiled = build(args.spec)
     stem = f"{compiled.name}_{args.muscle}_{args.joint}_moment_arms"
     if args.output:
         _check_figure_targets(args.output, stem, args.force)

@@ -17,8 +17,8 @@ from pathlib import Path
 import sympy
 from sympy.printing.pycode import PythonCodePrinter
 
-from . import __version__
-from .symbolic_model import SymbolicModel
+from .symbolic.model import SymbolicModel
+from .version import __version__
 
 TEMPLATE_PACKAGE = "nmsgen.templates"
 MODULE_TEMPLATE = "model_module.py.tmpl"
@@ -130,13 +130,18 @@ def generate_module(model: SymbolicModel) -> str:
     for i, symbol in enumerate(model.muscle_forces):
         names[symbol] = f"muscle_force_{i}"
     n = len(model.coordinates)
+    # The evaluation program (planar models) computes M and f through intermediate assignments;
+    # without one (spatial models) the readable M and f are emitted as they are.
     program = model.evaluation
+    assignments = program.assignments if program is not None else ()
+    mass_matrix_out = program.mass_matrix if program is not None else model.mass_matrix
+    forcing_out = program.forcing if program is not None else model.forcing
     upper = [(i, j) for i in range(n) for j in range(i, n)]
     muscle_definitions = list(model.muscle_forces.items())
-    definitions_in = muscle_definitions + list(program.assignments)
+    definitions_in = muscle_definitions + list(assignments)
     outputs: list[sympy.Expr] = [expression for _, expression in definitions_in]
-    outputs += [program.mass_matrix[i, j] for i, j in upper]
-    outputs += list(program.forcing)
+    outputs += [mass_matrix_out[i, j] for i, j in upper]
+    outputs += list(forcing_out)
     for point in model.points.values():
         outputs += list(point.position) + list(point.velocity) + list(point.jacobian)
     outputs += [model.kinetic_energy, model.potential_energy]
@@ -194,7 +199,7 @@ def generate_module(model: SymbolicModel) -> str:
         # The file name goes into a docstring: keep only harmless characters (it is not code).
         source_file=re.sub(r"[^A-Za-z0-9._-]", "_", Path(spec.file).name),
         spec_sha256=spec_digest(model),
-        coordinates=repr(model.joint_names),
+        coordinates=repr(model.coordinate_names),
         inputs=repr(model.input_names),
         parameters=repr(model.parameter_names),
         parameter_defaults=repr(tuple(p.default for p in model.parameters)),

@@ -271,12 +271,6 @@ class CompiledModel:
             raise ModelError(f"no tendon equilibrium found for {', '.join(bad)} at this state")
         return solved
 
-    def simulate(self, duration: float, output_step: float, **options):
-        """Integrate; see :func:`nmsgen.simulate.simulate` for the options."""
-        from .simulate import simulate
-
-        return simulate(self, duration, output_step, **options)
-
 
 def _checked(kind: str, name: str, value, rule: Rule) -> float:
     """``value`` as a float if it obeys ``rule``; otherwise a :class:`ValueRuleError` naming it."""

@@ -20,8 +20,8 @@ import tempfile
 from pathlib import Path
 from typing import Iterator
 
-from . import __version__
 from .errors import OutputError
+from .version import __version__
 
 MANIFEST = ".nmsgen-manifest.json"
 

@@ -16,7 +16,7 @@ def symbolic_bundled(name: str) -> nmsgen.SymbolicModel:
 
 @functools.lru_cache(maxsize=None)
 def compiled_bundled(name: str):
-    return symbolic_bundled(name).compile()
+    return nmsgen.compile_model(symbolic_bundled(name))
 
 
 @functools.lru_cache(maxsize=None)
@@ -26,7 +26,7 @@ def symbolic_chain(links: int) -> nmsgen.SymbolicModel:
 
 @functools.lru_cache(maxsize=None)
 def compiled_chain(links: int):
-    return symbolic_chain(links).compile()
+    return nmsgen.compile_model(symbolic_chain(links))
 
 
 @functools.lru_cache(maxsize=None)

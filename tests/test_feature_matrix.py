@@ -425,16 +425,16 @@ def test_the_command_simulates_0_2_s_with_finite_states_under_the_models_names(b
 def _simulate_with_the_command(built: Built, tmp_path, monkeypatch) -> list[list[str]]:
     """``nmsgen simulate`` of the combination's spec for 0.2 s, every muscle input on; its CSV rows.
 
-    The command's derivation is replaced by the one already made of the same spec (checked), so
+    The command's build is replaced by the one already made of the same spec (checked), so
     each combination is derived once."""
     spec_file = tmp_path / "matrix.toml"
     spec_file.write_text(built.text, encoding="utf-8")
 
-    def derive(spec):
+    def build(spec):
         assert spec.muscles == built.symbolic.spec.muscles and spec.joints == built.symbolic.spec.joints
-        return types.SimpleNamespace(compile=lambda: built.model)
+        return built.model
 
-    monkeypatch.setattr("nmsgen.symbolic_model.derive", derive)
+    monkeypatch.setattr("nmsgen.pipeline.build", build)
     x, r = check_point(built.combination, built.model)
     inputs = [f"--input={name}={float(value)!r}" for name, value in zip(built.model.inputs, r) if name.startswith("m.")]
     output = tmp_path / "run.csv"

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from nmsgen.errors import NmsgenError, SpecError
-from nmsgen.symbolic_model import load
+from nmsgen.symbolic import load
 
 HOSTILE = Path(__file__).parent / "hostile"
 EXPECTED: dict[str, str] = tomllib.loads((HOSTILE / "expected.toml").read_text(encoding="utf-8"))

@@ -21,12 +21,12 @@ import warnings
 import numpy as np
 import pytest
 
+import nmsgen
 from nmsgen.errors import ModelError
 from nmsgen.impedance import EndpointImpedance, ImpedanceWarning
 from nmsgen.models import bundled_spec
 from nmsgen.spec import load_spec, parse_spec, with_muscle_properties
 from nmsgen.studies import preflex
-from nmsgen.symbolic_model import derive
 
 MUSCLES = preflex.FLEXORS + preflex.EXTENSORS
 FOREARM = 0.45   # m (preflex_arm_tendons.toml)
@@ -36,7 +36,7 @@ TOLERANCE = 0.005
 
 @functools.lru_cache(maxsize=None)
 def set_iv():
-    variant = preflex.Variant("IV", derive(load_spec(bundled_spec("preflex_arm_tendons"))).compile())
+    variant = preflex.Variant("IV", nmsgen.build(load_spec(bundled_spec("preflex_arm_tendons"))))
     preflex.solve_patterns(variant)
     return variant
 
@@ -72,7 +72,7 @@ activation = {values[f"{m}.activation"]!r}
 parameter_set = "feline_slow"
 ''')
     text = '[model]\nname = "bench"\ngravity = 0.0\n\n[[segments]]\nname = "bench"\nfixed = true\nlength = 0.1\n'
-    return derive(parse_spec(text + "".join(blocks))).compile()
+    return nmsgen.build(parse_spec(text + "".join(blocks)))
 
 
 def rest(arm):
@@ -114,7 +114,7 @@ def direct(arm, bench, velocities: dict[str, float], scale: float = 1.0) -> dict
         x0[bench.state_names.index(f"{m}.fascicle_length")] = fascicle
     x0 = bench.tendon_equilibrium(x0)
     inputs = {f"{m}.path_velocity": [(total - durations[m], velocities[m])] for m in MUSCLES}  # 0 before
-    end = bench.simulate(total, total / 8, x0=x0, inputs=inputs, rtol=1e-10, atol=1e-12).states[-1]
+    end = nmsgen.simulate(bench, total, total / 8, x0=x0, inputs=inputs, rtol=1e-10, atol=1e-12).states[-1]
     r = np.array([velocities[m] for m in MUSCLES])
     changes = {}
     for m in MUSCLES:
@@ -246,8 +246,8 @@ def test_unknown_tendon_rule_is_one_clear_error(arm):
 
 @pytest.fixture(scope="module")
 def set_iii():
-    variant = preflex.Variant("III", derive(with_muscle_properties(load_spec(bundled_spec("preflex_arm")),
-                                                                   "III")).compile())
+    variant = preflex.Variant("III", nmsgen.build(with_muscle_properties(load_spec(bundled_spec("preflex_arm")),
+                                                                   "III")))
     preflex.solve_patterns(variant)
     return variant.model, variant.parameters["C"]
 
@@ -295,7 +295,7 @@ def test_no_viscosity_is_a_zero_reading_not_a_failed_fit():
     # Set I (constant force): moving forces are only the velocity products, even in the velocity;
     # the fit is zero with residual 1, reported as zero without a warning.
     spec = with_muscle_properties(load_spec(bundled_spec("preflex_arm")), "I")
-    variant = preflex.Variant("I", derive(spec).compile())
+    variant = preflex.Variant("I", nmsgen.build(spec))
     preflex.solve_patterns(variant)
     probe = EndpointImpedance(variant.model, "hand", variant.parameters["A"])
     with warnings.catch_warnings():

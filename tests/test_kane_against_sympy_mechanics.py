@@ -135,7 +135,7 @@ def reference_equations():
 @pytest.fixture(scope="module")
 def models():
     symbolic = nmsgen.derive(nmsgen.parse_spec(TREE, "branched.toml"))
-    return symbolic, symbolic.compile(), reference_equations()
+    return symbolic, nmsgen.compile_model(symbolic), reference_equations()
 
 
 def test_inputs_and_coordinates_are_named_from_the_spec(models):
@@ -171,7 +171,7 @@ def test_mass_matrix_is_symmetric_positive_definite(models):
 
 
 def test_readable_equations_match_sympy_kanes_method(models):
-    """The printed M and f (nmsgen.kane) — not only the generated recursive program — are right."""
+    """The printed M and f (nmsgen.symbolic.kane) — not only the generated recursive program — are right."""
     symbolic, _, (reference_mass, reference_forcing) = models
     defaults = symbolic.parameter_defaults()
     symbols = list(symbolic.coordinates) + list(symbolic.speeds) + list(symbolic.inputs)

@@ -24,7 +24,7 @@ def test_force_velocity_knockout_removes_the_velocity_dependence(arm_spec):
     flexor = next(m for m in spec.muscles if m.name == "elbow_flexor")
     assert not flexor.force_velocity and flexor.tendon == "rigid" and flexor.junction_mass == 0.0
     assert all(m.force_velocity and m.tendon == "compliant" for m in spec.muscles if m.name != "elbow_flexor")
-    model = nmsgen.derive(spec).compile()
+    model = nmsgen.build(spec)
     x = model.tendon_equilibrium(model.initial_state, parameters=model.parameter_vector({"elbow_flexor.activation": 0.5}))
     moving = x.copy()
     moving[3] = 2.0  # elbow speed

@@ -10,6 +10,8 @@ import math
 import numpy as np
 import pytest
 
+import nmsgen
+
 mujoco = pytest.importorskip("mujoco")
 
 from conftest import compiled_bundled, compiled_chain
@@ -43,7 +45,7 @@ def mujoco_run(xml: str, q0, duration: float, output_step: float, joint_torques=
 def test_pendulum_chain_matches_mujoco(links):
     ours = compiled_chain(links)
     q0 = np.array(ours.initial_state[:links])
-    trajectory = ours.simulate(1.0, 0.05, rtol=1e-12, atol=1e-12)
+    trajectory = nmsgen.simulate(ours, 1.0, 0.05, rtol=1e-12, atol=1e-12)
     reference = mujoco_run(chain_mjcf(links), q0, 1.0, 0.05)
     assert np.abs(trajectory.angles - reference).max() <= 1e-6
 
@@ -70,7 +72,7 @@ def test_chapter_arm_recoil_matches_mujoco(direction):
     holding = 0.9 * 9.81
     schedule = {"recoil.x": [(0.0, fx), (0.01, 0.0)], "recoil.y": [(0.0, fy), (0.01, 0.0)],
                 "shoulder.torque": holding, "elbow.torque": holding}
-    trajectory = arm.simulate(0.1, 0.01, inputs=schedule, rtol=1e-12, atol=1e-12)
+    trajectory = nmsgen.simulate(arm, 0.1, 0.01, inputs=schedule, rtol=1e-12, atol=1e-12)
     # MuJoCo: world frame at the shoulder; the upper arm's frame is rotated by the base's 180°.
     inertia = 2 * (0.45**2 + 0.05**2) / 12
     segment = f'<inertial pos="0.225 0 0" mass="2" diaginertia="{inertia} {inertia} {inertia}"/>'
@@ -98,13 +100,11 @@ def test_spatial_pendulums_match_mujoco(name):
     sequences."""
     from test_spatial import DOUBLE, SPHERICAL
 
-    import nmsgen
-
     text = {"double": DOUBLE, "spherical": SPHERICAL}[name]
-    ours = nmsgen.derive(nmsgen.parse_spec(text, f"{name}.toml")).compile()
+    ours = nmsgen.build(nmsgen.parse_spec(text, f"{name}.toml"))
     x0 = np.array(ours.initial_state)
     x0[ours.n_coordinates:] = [0.5, -1.0, 2.0]
-    trajectory = ours.simulate(1.0, 0.05, x0=x0, rtol=1e-12, atol=1e-12)
+    trajectory = nmsgen.simulate(ours, 1.0, 0.05, x0=x0, rtol=1e-12, atol=1e-12)
     option = f'<option timestep="{TIMESTEP}" integrator="RK4" gravity="0 -9.81 0"/>'
     if name == "double":
         bxx, byy, bzz = _box(0.7, 0.3, 0.04)

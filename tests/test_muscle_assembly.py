@@ -45,7 +45,7 @@ moment_arms = { pivot = 0.01 }
 
 
 def build(extra: str, base: str = BASE):
-    return nmsgen.derive(nmsgen.parse_spec(base + extra, "unit.toml")).compile()
+    return nmsgen.build(nmsgen.parse_spec(base + extra, "unit.toml"))
 
 
 def state_at(model, angle, speed=0.0):
@@ -115,7 +115,7 @@ activation = 0.9
 def test_first_order_activation_rises_and_falls_exponentially():
     model = build('properties = "III"\nactivation = { type = "first_order", rise_time = 0.02, fall_time = 0.08 }\n')
     schedule = {"m.excitation": [(0.0, 0.8), (0.1, 0.0)]}
-    trajectory = model.simulate(0.2, 0.01, inputs=schedule, rtol=1e-12, atol=1e-12)
+    trajectory = nmsgen.simulate(model, 0.2, 0.01, inputs=schedule, rtol=1e-12, atol=1e-12)
     index = model.state_names.index("m.activation")
     for t, a in zip(trajectory.time, trajectory.states[:, index]):
         if t <= 0.1:
@@ -138,9 +138,9 @@ properties = "III"
 parameter_set = "human_slow"
 activation = { type = "virtual_muscle" }
 """
-    model = nmsgen.derive(nmsgen.parse_spec(isometric, "isometric.toml")).compile()
+    model = nmsgen.build(nmsgen.parse_spec(isometric, "isometric.toml"))
     firing = 0.8  # in units of f0.5
-    trajectory = model.simulate(3.0, 0.5, inputs={"m.firing_rate": firing}, rtol=1e-10, atol=1e-12)
+    trajectory = nmsgen.simulate(model, 3.0, 0.5, inputs={"m.firing_rate": firing}, rtol=1e-10, atol=1e-12)
     final = trajectory.states[-1]
     names = model.state_names
     assert final[names.index("m.f_eff")] == pytest.approx(firing, rel=1e-4)
@@ -201,10 +201,10 @@ properties = "III"
 parameter_set = "human_fast"
 activation = { type = "virtual_muscle" }
 """
-    model = nmsgen.derive(nmsgen.parse_spec(isometric, "fast.toml")).compile()
+    model = nmsgen.build(nmsgen.parse_spec(isometric, "fast.toml"))
     names = model.state_names
     assert "m.S" in names and "m.Y" not in names          # fast fibers sag, they do not yield
-    trajectory = model.simulate(1.5, 0.5, inputs={"m.firing_rate": 1.5}, rtol=1e-10, atol=1e-12)
+    trajectory = nmsgen.simulate(model, 1.5, 0.5, inputs={"m.firing_rate": 1.5}, rtol=1e-10, atol=1e-12)
     p = FIBER_SETS["human_fast"]
     sag = trajectory.states[:, names.index("m.S")]
     assert sag[-1] == pytest.approx(p["aS2"], rel=1e-4)   # f_eff > 0.1: S relaxes to aS2 (time constant TS)
@@ -223,7 +223,7 @@ def test_a_tendon_longer_than_the_path_is_a_clear_error():
 
 def test_trajectory_separates_speeds_and_muscle_states():
     model = build('properties = "IV"\ntendon_length = 0.1\njunction_mass = 0.01\nactivation = 0.3\n')
-    trajectory = model.simulate(0.02, 0.01)
+    trajectory = nmsgen.simulate(model, 0.02, 0.01)
     assert trajectory.speeds.shape == (3, 1)
     assert trajectory.muscle_states.shape == (3, 2)
     np.testing.assert_array_equal(trajectory.muscle_states[0], model.initial_state[2:])
@@ -271,11 +271,11 @@ def test_initial_state_error_is_an_nmsgen_error():
     builds a muscle itself (the derivations re-raise it as a ModelError)."""
     from nmsgen.errors import NmsgenError
     from nmsgen.muscle import assembly
-    from nmsgen.symbolic_model import _Derivation
+    from nmsgen.symbolic.planar import PlanarDerivation
 
     spec = nmsgen.parse_spec(TENDON_LONGER_THAN_PATH, "unit.toml")
     with pytest.raises(NmsgenError, match="the path .* is not longer than the tendon"):
-        assembly.build(spec.muscles[0], _Derivation(spec))
+        assembly.build(spec.muscles[0], PlanarDerivation(spec))
 
 
 def test_initial_state_error_is_one_line_from_the_command(tmp_path, capsys):

@@ -162,7 +162,7 @@ path = [
 
 
 def test_path_moment_arms_equal_minus_the_path_length_gradient():
-    model = nmsgen.derive(nmsgen.parse_spec(PATH_ARM, "path_arm.toml")).compile()
+    model = nmsgen.build(nmsgen.parse_spec(PATH_ARM, "path_arm.toml"))
     rng = np.random.default_rng(5)
     for _ in range(5):
         x = np.r_[rng.uniform(0.2, 1.8), rng.uniform(-0.6, 0.6), 0.0, 0.0]
@@ -225,9 +225,9 @@ moment_arms = { elbow = 0.02 }
 
 
 def test_compliant_and_rigid_tendons_give_the_same_isometric_torque_within_the_tendon_strain():
-    rigid = nmsgen.derive(nmsgen.parse_spec(ELBOW.replace("TENDON", "rigid").replace("JUNCTION", ""), "r.toml")).compile()
-    compliant = nmsgen.derive(nmsgen.parse_spec(
-        ELBOW.replace("TENDON", "compliant").replace("JUNCTION", "junction_mass = 0.05"), "c.toml")).compile()
+    rigid = nmsgen.build(nmsgen.parse_spec(ELBOW.replace("TENDON", "rigid").replace("JUNCTION", ""), "r.toml"))
+    compliant = nmsgen.build(nmsgen.parse_spec(
+        ELBOW.replace("TENDON", "compliant").replace("JUNCTION", "junction_mass = 0.05"), "c.toml"))
     x_rigid = np.array(rigid.initial_state)
     x_compliant = compliant.tendon_equilibrium(compliant.initial_state)
     # Equilibrium: the fascicle does not accelerate.

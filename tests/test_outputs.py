@@ -2,6 +2,7 @@
 overwritten without --force (generate, simulate -o, reproduce -o, the figure commands)."""
 from __future__ import annotations
 
+import importlib
 import json
 import os
 from pathlib import Path
@@ -88,13 +89,13 @@ def _simulate(output: Path, *options: str) -> int:
 def test_simulate_refuses_a_user_file_before_the_run_and_overwrites_with_force(tmp_path, capsys, monkeypatch):
     output = tmp_path / "data.csv"
     output.write_text("my measurements\n")
-    import nmsgen.simulate
+    simulation = importlib.import_module("nmsgen.simulate")  # the module (nmsgen.simulate is the function)
 
     def no_run(*args, **kwargs):
         raise AssertionError("the simulation ran before the output path was checked")
 
     with monkeypatch.context() as patch:
-        patch.setattr(nmsgen.simulate, "simulate", no_run)
+        patch.setattr(simulation, "simulate", no_run)
         assert _simulate(output) == 2
     assert "the file exists and was not written by nmsgen" in capsys.readouterr().err
     assert output.read_text() == "my measurements\n"

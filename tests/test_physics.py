@@ -4,13 +4,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import nmsgen
 from conftest import compiled_chain
 
 
 @pytest.mark.parametrize("links", [2, 3, 4, 5, 6])
 def test_free_chain_conserves_energy(links):
     model = compiled_chain(links)
-    trajectory = model.simulate(1.0, 0.01, rtol=1e-13, atol=1e-13)
+    trajectory = nmsgen.simulate(model, 1.0, 0.01, rtol=1e-13, atol=1e-13)
     energy = np.array([sum(model.energy(x)) for x in trajectory.states])
     kinetic = np.array([model.energy(x)[0] for x in trajectory.states])
     assert kinetic.max() > 1.0  # the chain really moves: joules of kinetic energy exchanged
@@ -29,7 +30,7 @@ def test_arm_holding_torques_equal_the_closed_form(arm):
 
 def test_arm_held_by_its_holding_torques_stays_still(arm):
     torques = {"shoulder.torque": 0.9 * 9.81, "elbow.torque": 0.9 * 9.81}
-    trajectory = arm.simulate(1.0, 0.1, inputs=torques, rtol=1e-12, atol=1e-12)
+    trajectory = nmsgen.simulate(arm, 1.0, 0.1, inputs=torques, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(trajectory.states, np.tile(arm.initial_state, (11, 1)), atol=1e-10)
     np.testing.assert_allclose(trajectory.point_path("hand")[-1], [0.45, -0.45], atol=1e-10)
 

@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+import nmsgen
 from nmsgen.impedance import EndpointImpedance, directions
 from nmsgen.studies import preflex
 
@@ -55,7 +56,7 @@ def test_row_I_equals_a_rigid_body_simulation_with_constant_torques(study):
     for direction, (cx, cy) in preflex.DIRECTIONS.items():
         schedule = {"recoil.x": [(0.0, 2000.0 * cx), (0.01, 0.0)], "recoil.y": [(0.0, 2000.0 * cy), (0.01, 0.0)],
                     "shoulder.torque": holding, "elbow.torque": holding}
-        reference = skeleton.simulate(0.1, 0.01, inputs=schedule, rtol=1e-10, atol=1e-12).point_path("hand")
+        reference = nmsgen.simulate(skeleton, 0.1, 0.01, inputs=schedule, rtol=1e-10, atol=1e-12).point_path("hand")
         for pattern in preflex.PATTERNS:
             assert np.abs(variants["I"].hand[(pattern, direction)] - reference).max() < 1e-6
 

@@ -1,6 +1,7 @@
 """Integration against closed forms: torque pulses, switching exactness, batches, folding."""
 from __future__ import annotations
 
+import importlib
 
 import numpy as np
 import pytest
@@ -42,7 +43,7 @@ INERTIA = 2.0 * (0.6**2 + 0.1**2) / 12 + 2.0 * 0.3**2
 
 @pytest.fixture(scope="module")
 def single():
-    return nmsgen.derive(nmsgen.parse_spec(SINGLE, "single.toml")).compile()
+    return nmsgen.build(nmsgen.parse_spec(SINGLE, "single.toml"))
 
 
 def pulse_angle(t: float, torque: float, duration: float) -> float:
@@ -57,7 +58,7 @@ def pulse_angle(t: float, torque: float, duration: float) -> float:
 def test_torque_pulse_switches_exactly_at_its_boundary(single, method):
     # 3 ms pulse: the switch at 0.003 s falls between output times (every 0.01 s).
     torque, duration = 5.0, 0.003
-    trajectory = single.simulate(0.05, 0.01, x0=[0.0, 0.0], inputs={"pin.torque": [(0.0, torque), (duration, 0.0)]},
+    trajectory = nmsgen.simulate(single, 0.05, 0.01, x0=[0.0, 0.0], inputs={"pin.torque": [(0.0, torque), (duration, 0.0)]},
                                  method=method, rtol=1e-12, atol=1e-12, step=1e-3)
     expected = [pulse_angle(t, torque, duration) for t in trajectory.time]
     np.testing.assert_allclose(trajectory.angles[:, 0], expected, rtol=0, atol=1e-11)
@@ -65,7 +66,7 @@ def test_torque_pulse_switches_exactly_at_its_boundary(single, method):
 
 
 def test_point_path_follows_the_closed_form(single):
-    trajectory = single.simulate(0.04, 0.01, x0=[0.0, 0.0], inputs={"pin.torque": 1.0})
+    trajectory = nmsgen.simulate(single, 0.04, 0.01, x0=[0.0, 0.0], inputs={"pin.torque": 1.0})
     path = trajectory.point_path("tip")
     angles = [pulse_angle(t, 1.0, 1.0) for t in trajectory.time]
     np.testing.assert_allclose(path[:, 0], 0.1 + 0.6 * np.cos(angles), atol=1e-9)
@@ -73,30 +74,30 @@ def test_point_path_follows_the_closed_form(single):
 
 
 def test_parameters_change_without_recompiling(single):
-    heavier = single.simulate(0.02, 0.01, x0=[0.0, 0.0], inputs={"pin.torque": 1.0},
+    heavier = nmsgen.simulate(single, 0.02, 0.01, x0=[0.0, 0.0], inputs={"pin.torque": 1.0},
                               parameters={"link.mass": 4.0}, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(heavier.angles[-1, 0], 0.5 * (1.0 / (2 * INERTIA)) * 0.02**2, rtol=0, atol=1e-11)
 
 
 def test_batch_equals_single_runs_and_folded_build_equals_parametric():
     model = nmsgen.derive(nmsgen.parse_spec(_chain(3), "chain.toml"))
-    parametric, folded = model.compile(), model.compile(fold_parameters=True)
+    parametric, folded = nmsgen.compile_model(model), nmsgen.compile_model(model, fold_parameters=True)
     rng = np.random.default_rng(3)
     starts = np.array(parametric.initial_state) + rng.uniform(-0.3, 0.3, (5, 6))
     schedules = [{"joint_2.torque": [(0.0, float(v)), (0.05, 0.0)]} for v in rng.uniform(-2, 2, 5)]
     batch = simulate_batch(parametric, 0.2, 0.01, starts, schedules, rtol=1e-10, atol=1e-10)
     for k in range(5):
-        single = parametric.simulate(0.2, 0.01, x0=starts[k], inputs=schedules[k], rtol=1e-10, atol=1e-10)
+        single = nmsgen.simulate(parametric, 0.2, 0.01, x0=starts[k], inputs=schedules[k], rtol=1e-10, atol=1e-10)
         np.testing.assert_allclose(batch.states[k], single.states, atol=1e-12)
-        again = folded.simulate(0.2, 0.01, x0=starts[k], inputs=schedules[k], rtol=1e-10, atol=1e-10)
+        again = nmsgen.simulate(folded, 0.2, 0.01, x0=starts[k], inputs=schedules[k], rtol=1e-10, atol=1e-10)
         np.testing.assert_allclose(again.states, single.states, atol=1e-8)
     assert folded.functions["forward_dynamics"].n_instructions() < parametric.functions["forward_dynamics"].n_instructions()
 
 
 def test_rk4_and_cvodes_agree_on_a_chaotic_chain():
-    model = nmsgen.derive(nmsgen.parse_spec(_chain(3), "chain.toml")).compile()
-    reference = model.simulate(0.5, 0.05, rtol=1e-12, atol=1e-12)
-    rk4 = model.simulate(0.5, 0.05, method="rk4", step=1e-4)
+    model = nmsgen.build(nmsgen.parse_spec(_chain(3), "chain.toml"))
+    reference = nmsgen.simulate(model, 0.5, 0.05, rtol=1e-12, atol=1e-12)
+    rk4 = nmsgen.simulate(model, 0.5, 0.05, method="rk4", step=1e-4)
     np.testing.assert_allclose(rk4.states, reference.states, atol=1e-8)
 
 
@@ -107,11 +108,11 @@ def _chain(links: int) -> str:
 
 
 @pytest.mark.parametrize("call, message", [
-    (lambda m: m.simulate(0.1, 0.03), "not a whole number of output steps"),
-    (lambda m: m.simulate(0.1, 0.01, inputs={"pin.force": 1.0}), "no input 'pin.force'"),
-    (lambda m: m.simulate(0.1, 0.01, parameters={"link.weight": 1.0}), "no parameter 'link.weight'"),
-    (lambda m: m.simulate(0.1, 0.01, method="euler"), "unknown integration method"),
-    (lambda m: m.simulate(0.1, 0.01, inputs={"pin.torque": [(0.05, 1.0), (0.01, 0.0)]}), "switch times must increase"),
+    (lambda m: nmsgen.simulate(m, 0.1, 0.03), "not a whole number of output steps"),
+    (lambda m: nmsgen.simulate(m, 0.1, 0.01, inputs={"pin.force": 1.0}), "no input 'pin.force'"),
+    (lambda m: nmsgen.simulate(m, 0.1, 0.01, parameters={"link.weight": 1.0}), "no parameter 'link.weight'"),
+    (lambda m: nmsgen.simulate(m, 0.1, 0.01, method="euler"), "unknown integration method"),
+    (lambda m: nmsgen.simulate(m, 0.1, 0.01, inputs={"pin.torque": [(0.05, 1.0), (0.01, 0.0)]}), "switch times must increase"),
     (lambda m: m.point("elbow", [0, 0]), "no point 'elbow'"),
 ])
 def test_bad_requests_are_clear_errors(single, call, message):
@@ -121,14 +122,14 @@ def test_bad_requests_are_clear_errors(single, call, message):
 
 def test_c_code_simulation_equals_the_casadi_one(tmp_path, monkeypatch):
     monkeypatch.setenv("NMSGEN_CACHE", str(tmp_path))
-    model = nmsgen.derive(nmsgen.parse_spec(_chain(2), "chain.toml")).compile()
+    model = nmsgen.build(nmsgen.parse_spec(_chain(2), "chain.toml"))
     schedule = {"joint_1.torque": [(0.0, 1.0), (0.025, 0.0)]}
-    plain = model.simulate(0.1, 0.01, inputs=schedule, method="rk4", step=1e-3)
-    compiled = model.simulate(0.1, 0.01, inputs=schedule, method="rk4", step=1e-3, c_code=True)
+    plain = nmsgen.simulate(model, 0.1, 0.01, inputs=schedule, method="rk4", step=1e-3)
+    compiled = nmsgen.simulate(model, 0.1, 0.01, inputs=schedule, method="rk4", step=1e-3, c_code=True)
     np.testing.assert_allclose(compiled.states, plain.states, rtol=1e-12, atol=1e-13)
     assert list(tmp_path.glob("*.so"))
     with pytest.raises(ModelError, match="needs method='rk4'"):
-        model.simulate(0.1, 0.01, c_code=True)
+        nmsgen.simulate(model, 0.1, 0.01, c_code=True)
 
 
 # -- requests checked before work, failures as one SimulationError ----------------------------
@@ -159,13 +160,13 @@ def ergometer():
 def test_bad_requests_are_refused_before_the_integration(single, options, message):
     options = dict(dict(duration=0.1, output_step=0.01), **options)
     with pytest.raises(ModelError, match=message):
-        single.simulate(options.pop("duration"), options.pop("output_step"), **options)
+        nmsgen.simulate(single, options.pop("duration"), options.pop("output_step"), **options)
 
 
 def test_zero_junction_mass_is_refused_before_the_run(ergometer, capfd):
     # m v' = F_SE - F_CE with m = 0 has no solution: the parameter rule refuses it up front.
     with pytest.raises(ModelError) as error:
-        ergometer.simulate(0.1, 0.01, parameters={"compliant.junction_mass": 0.0},
+        nmsgen.simulate(ergometer, 0.1, 0.01, parameters={"compliant.junction_mass": 0.0},
                            inputs={"compliant.activation": 1.0})
     assert str(error.value) == "parameter compliant.junction_mass = 0: junction mass must be positive, got 0"
     assert "CVODES" not in capfd.readouterr().err
@@ -175,7 +176,7 @@ def test_a_muscle_driven_through_zero_length_is_a_convergence_failure_with_its_c
     # Path velocity -1 m/s from path lengths 0.109 m (compliant) and 0.114 m (rigid): both
     # paths reach zero length before 0.115 s; CVODES fails later, when the dynamics break down.
     with pytest.raises(SimulationError) as error:
-        ergometer.simulate(0.5, 0.01, inputs={"compliant.activation": 1.0, "compliant.path_velocity": -1.0,
+        nmsgen.simulate(ergometer, 0.5, 0.01, inputs={"compliant.activation": 1.0, "compliant.path_velocity": -1.0,
                                               "rigid.path_velocity": -1.0})
     message = str(error.value)
     assert message.startswith("the integration (CVODES) failed: CV_CONV_FAILURE")
@@ -185,17 +186,17 @@ def test_a_muscle_driven_through_zero_length_is_a_convergence_failure_with_its_c
 
 
 def test_too_many_steps_is_a_simulation_error(monkeypatch):
-    import nmsgen.simulate as simulation
+    simulation = importlib.import_module("nmsgen.simulate")  # the module (nmsgen.simulate is the function)
 
     monkeypatch.setattr(simulation, "CVODES_MAX_STEPS", 5)
-    fresh = nmsgen.derive(nmsgen.parse_spec(SINGLE, "single.toml")).compile()   # no cached integrator
+    fresh = nmsgen.build(nmsgen.parse_spec(SINGLE, "single.toml"))   # no cached integrator
     with pytest.raises(SimulationError, match="CV_TOO_MUCH_WORK, too many steps"):
-        fresh.simulate(1.0, 0.5, x0=[0.0, 0.0], inputs={"pin.torque": 1.0}, rtol=1e-12, atol=1e-12)
+        nmsgen.simulate(fresh, 1.0, 0.5, x0=[0.0, 0.0], inputs={"pin.torque": 1.0}, rtol=1e-12, atol=1e-12)
 
 
 def test_an_rk4_blow_up_names_the_first_non_finite_state_and_time(ergometer):
     with pytest.raises(SimulationError) as error:
-        ergometer.simulate(0.5, 0.01, method="rk4", step=1e-3,
+        nmsgen.simulate(ergometer, 0.5, 0.01, method="rk4", step=1e-3,
                            inputs={"compliant.activation": 1.0, "compliant.path_velocity": -1.0})
     message = str(error.value)
     assert message.startswith("the integration (RK4) produced non-finite states: compliant.")
@@ -205,7 +206,7 @@ def test_an_rk4_blow_up_names_the_first_non_finite_state_and_time(ergometer):
 
 def test_nan_parameters_under_rk4_never_give_rows(single):
     with pytest.raises(ModelError, match="link.mass = nan: mass must be finite"):
-        single.simulate(0.1, 0.01, method="rk4", parameters={"link.mass": float("nan")})
+        nmsgen.simulate(single, 0.1, 0.01, method="rk4", parameters={"link.mass": float("nan")})
 
 
 def test_warnings_name_each_muscle_length_through_zero_at_its_first_time(ergometer):
@@ -214,7 +215,7 @@ def test_warnings_name_each_muscle_length_through_zero_at_its_first_time(ergomet
     # Rigid tendon: path 0.114 m - t (1 m/s), fascicle = path - 0.076 m tendon: the fascicle
     # reaches 0 at t = 0.038 s (first output 0.04 s, -0.002 m), the path at 0.114 s (0.12 s, -0.006 m).
     schedule = {"rigid.path_velocity": -1.0, "rigid.activation": 1.0}
-    trajectory = ergometer.simulate(0.2, 0.01, inputs=schedule)
+    trajectory = nmsgen.simulate(ergometer, 0.2, 0.01, inputs=schedule)
     assert trajectory_warnings(trajectory, schedule) == [
         "rigid fascicle length is -0.002 m (≤ 0, not physical) at t = 0.04 s",
         "rigid path length is -0.006 m (≤ 0, not physical) at t = 0.12 s",
@@ -226,12 +227,12 @@ def test_warnings_name_a_coordinate_leaving_its_range(single):
 
     from nmsgen.simulate import trajectory_warnings
 
-    ranged = nmsgen.derive(nmsgen.parse_spec(SINGLE.replace('child = "link"', 'child = "link"\nrange_deg = [0, 10]'),
-                                             "single.toml")).compile()
+    ranged = nmsgen.build(nmsgen.parse_spec(SINGLE.replace('child = "link"', 'child = "link"\nrange_deg = [0, 10]'),
+                                             "single.toml"))
     # θ = τ t² / (2 I) leaves 10° at t = sqrt(2 I θ / τ) = 0.2904 s (τ = 1 N m): first output 0.30 s.
     exit_time = math.sqrt(2 * INERTIA * math.radians(10) / 1.0)
     assert 0.29 < exit_time < 0.30
-    trajectory = ranged.simulate(0.3, 0.01, x0=[0.0, 0.0], inputs={"pin.torque": 1.0})
+    trajectory = nmsgen.simulate(ranged, 0.3, 0.01, x0=[0.0, 0.0], inputs={"pin.torque": 1.0})
     angle = math.degrees(0.5 / INERTIA * 0.30**2)
     assert trajectory_warnings(trajectory) == [
         f"pin leaves its range of motion [0, 10] deg at t = 0.3 s ({angle:.4g} deg); it has no limit torque"]

@@ -9,7 +9,7 @@ import pytest
 import nmsgen
 from nmsgen.errors import SpecError
 from nmsgen.models import bundled_spec
-from nmsgen.spatial import derive_spatial
+from nmsgen.symbolic.spatial import derive_spatial
 
 DOUBLE = """
 [model]
@@ -84,12 +84,12 @@ position = "distal"
 
 @pytest.fixture(scope="module")
 def double():
-    return nmsgen.derive(nmsgen.parse_spec(DOUBLE, "double.toml")).compile()
+    return nmsgen.build(nmsgen.parse_spec(DOUBLE, "double.toml"))
 
 
 @pytest.fixture(scope="module")
 def spherical():
-    return nmsgen.derive(nmsgen.parse_spec(SPHERICAL, "spherical.toml")).compile()
+    return nmsgen.build(nmsgen.parse_spec(SPHERICAL, "spherical.toml"))
 
 
 def test_coordinates_are_named_per_axis(double, spherical):
@@ -103,7 +103,7 @@ def test_spatial_models_conserve_energy(name, double, spherical):
     model = {"double": double, "spherical": spherical}[name]
     x0 = np.array(model.initial_state)
     x0[model.n_coordinates:] = [0.5, -1.0, 2.0]
-    trajectory = model.simulate(1.0, 0.01, x0=x0, rtol=1e-13, atol=1e-13)
+    trajectory = nmsgen.simulate(model, 1.0, 0.01, x0=x0, rtol=1e-13, atol=1e-13)
     energy = np.array([sum(model.energy(x)) for x in trajectory.states])
     assert np.abs(energy - energy[0]).max() / abs(energy[0]) <= 1e-9
     assert np.ptp(trajectory.point_path(model.points[0])[:, 2]) > 0.01  # it leaves the x-y plane
@@ -111,8 +111,8 @@ def test_spatial_models_conserve_energy(name, double, spherical):
 
 def test_spatial_derivation_of_a_planar_model_equals_the_planar_one():
     spec = nmsgen.load_spec(bundled_spec("chapter_arm"))
-    planar = nmsgen.derive(spec).compile()
-    spatial = derive_spatial(spec).compile()
+    planar = nmsgen.build(spec)
+    spatial = nmsgen.compile_model(derive_spatial(spec))
     rng = np.random.default_rng(4)
     for _ in range(5):
         x = rng.uniform(-2, 2, 4)
@@ -148,18 +148,18 @@ LIMIT
 
 
 def test_joint_limit_torque_holds_the_joint_at_its_limit():
-    free = nmsgen.derive(nmsgen.parse_spec(LIMITED.replace("LIMIT", ""), "free.toml")).compile()
-    limited = nmsgen.derive(nmsgen.parse_spec(
+    free = nmsgen.build(nmsgen.parse_spec(LIMITED.replace("LIMIT", ""), "free.toml"))
+    limited = nmsgen.build(nmsgen.parse_spec(
         LIMITED.replace("LIMIT", "limit_stiffness = 200.0\nlimit_damping = 5.0\nlimit_transition_deg = 1.0"),
-        "limited.toml")).compile()
+        "limited.toml"))
     inside = np.array([0.2, 0.0])
     assert limited.forcing(inside) == pytest.approx(free.forcing(inside), abs=1e-6)   # off inside the range
     beyond = np.array([-math.radians(45) - 0.2, 0.0])
     # 0.2 rad past the lower limit: softplus ~ the penetration, so about +200 * 0.2 N m.
     assert (limited.forcing(beyond) - free.forcing(beyond))[0] == pytest.approx(200.0 * 0.2, rel=1e-3)
-    falling = limited.simulate(2.0, 0.01, rtol=1e-10, atol=1e-10)
+    falling = nmsgen.simulate(limited, 2.0, 0.01, rtol=1e-10, atol=1e-10)
     assert falling.angles.min() > -math.radians(45) - 0.25                            # it stops at the limit
-    assert free.simulate(2.0, 0.01).angles.min() < -math.radians(80)                  # the free one swings on
+    assert nmsgen.simulate(free, 2.0, 0.01).angles.min() < -math.radians(80)                  # the free one swings on
     assert abs(falling.speeds[-1, 0]) < 0.05                                           # and settles (damping)
 
 
@@ -196,5 +196,5 @@ def test_a_renamed_coordinate_names_its_inputs_in_planar_and_spatial_models():
     planar = LIMITED.replace("LIMIT", 'coordinates = ["swing"]')
     spatial = planar.replace("width = 0.04", "width = 0.04\ncom = [0.2, 0.0, 0.01]")
     for text in (planar, spatial):
-        model = nmsgen.derive(nmsgen.parse_spec(text, "renamed.toml")).compile()
+        model = nmsgen.build(nmsgen.parse_spec(text, "renamed.toml"))
         assert model.coordinates == ("swing",) and model.inputs[0] == "swing.torque"

@@ -176,7 +176,7 @@ def test_valid_small_models_derive(document):
 
 @pytest.fixture(scope="module")
 def arm():
-    return nmsgen.derive(nmsgen.load_spec(bundled_spec("chapter_arm"))).compile()
+    return nmsgen.build(nmsgen.load_spec(bundled_spec("chapter_arm")))
 
 
 @FAST

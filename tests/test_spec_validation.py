@@ -233,7 +233,7 @@ def test_a_whole_path_of_fascicle_is_refused_with_the_tendon_length_that_fixes_i
     assert f"tendon_length = {path - 0.1:.4g} m" in caught.value.problem
     # The suggested tendon puts the fascicle at L0.
     fixed = text.replace('tendon = "none"', f'tendon = "rigid"\ntendon_length = {path - 0.1!r}')
-    model = nmsgen.derive(nmsgen.parse_spec(fixed, "path.toml")).compile()
+    model = nmsgen.build(nmsgen.parse_spec(fixed, "path.toml"))
     assert model.muscle("flexor", model.initial_state)["fascicle_length"] == pytest.approx(0.1, rel=1e-9)
 
 
@@ -241,7 +241,7 @@ def test_a_whole_path_of_fascicle_is_refused_with_the_tendon_length_that_fixes_i
 
 @pytest.fixture(scope="module")
 def arm():
-    return nmsgen.derive(nmsgen.load_spec(bundled_spec("chapter_arm"))).compile()
+    return nmsgen.build(nmsgen.load_spec(bundled_spec("chapter_arm")))
 
 
 @pytest.mark.parametrize("name, value, field", [
@@ -287,13 +287,13 @@ def test_set_is_validated_and_names_the_option(assignment, message, capsys, tmp_
     ("shoulder_flexor.max_fascicle_length", 0.01, "must not be shorter than L0"),
 ])
 def test_muscle_overrides_and_vectors_are_validated(name, value, problem):
-    model = nmsgen.derive(nmsgen.load_spec(bundled_spec("preflex_arm"))).compile()
+    model = nmsgen.build(nmsgen.load_spec(bundled_spec("preflex_arm")))
     with pytest.raises(NmsgenError, match=re.escape(problem)):
         model.parameter_vector({name: value})
     vector = model.parameter_vector()
     vector[model.parameters.index(name)] = value
     with pytest.raises(NmsgenError, match=re.escape(problem)):
-        model.simulate(0.01, 0.01, parameters=vector)
+        nmsgen.simulate(model, 0.01, 0.01, parameters=vector)
 
 
 FIRST_ORDER = GOOD.split("[[points]]")[0] + """
@@ -312,14 +312,14 @@ activation = { type = "first_order", initial = 0.5 }
 
 @pytest.mark.parametrize("value", [1.7, -0.1, math.nan])
 def test_an_excitation_outside_0_1_is_refused(value):
-    model = nmsgen.derive(nmsgen.parse_spec(FIRST_ORDER, "first_order.toml")).compile()
+    model = nmsgen.build(nmsgen.parse_spec(FIRST_ORDER, "first_order.toml"))
     with pytest.raises(NmsgenError, match=r"input flexor.excitation = .*: excitation must"):
-        model.simulate(0.01, 0.01, inputs={"flexor.excitation": value})
+        nmsgen.simulate(model, 0.01, 0.01, inputs={"flexor.excitation": value})
     with pytest.raises(NmsgenError, match=r"excitation must"):
-        model.simulate(0.01, 0.01, inputs={"flexor.excitation": [(0.0, 0.5), (0.005, value)]})
+        nmsgen.simulate(model, 0.01, 0.01, inputs={"flexor.excitation": [(0.0, 0.5), (0.005, value)]})
     with pytest.raises(NmsgenError, match=r"excitation must"):
         model.input_vector({"flexor.excitation": value})
-    assert model.simulate(0.01, 0.01, inputs={"flexor.excitation": 1.0}).states.shape == (2, 5)
+    assert nmsgen.simulate(model, 0.01, 0.01, inputs={"flexor.excitation": 1.0}).states.shape == (2, 5)
 
 
 def test_a_negative_firing_rate_is_refused():

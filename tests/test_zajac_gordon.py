@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from nmsgen.chapter_forms import three_segment_form, two_segment_form
+from nmsgen.symbolic.chapter_forms import three_segment_form, two_segment_form
 from nmsgen.errors import ModelError
 from nmsgen.studies.zajac_gordon import POSTURES_DEG, induced_accelerations, soleus_results
 

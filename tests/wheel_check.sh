@@ -58,7 +58,7 @@ venv = Path(sys.argv[1]).resolve()
 package = Path(nmsgen.__file__).resolve()
 if venv not in package.parents:
     sys.exit(f"nmsgen imported from {package}, not from the wheel in {venv}")
-model = nmsgen.load(bundled_spec("chapter_arm")).compile()
+model = nmsgen.build(bundled_spec("chapter_arm"))
 x0 = np.array(model.initial_state)
 rates = np.asarray(model.forward_dynamics(x0, np.zeros(len(model.inputs)))).ravel()
 if rates.shape != x0.shape or not np.all(np.isfinite(rates)):

@@ -28,7 +28,7 @@ import numpy as np
 from ..compiled import CompiledModel
 from ..errors import ModelError
 from ..models import bundled_spec
-from ..symbolic_model import load
+from ..pipeline import build
 from .figures import new_figure, save
 from .markdown import table
 
@@ -110,7 +110,7 @@ def reproduce(directory: str | Path) -> Path:
     """Write ``moment_arms.md`` and Figs. 10.3/10.4-style sweeps (PNG, SVG) into ``directory``."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    model = load(bundled_spec("ankle_3axis")).compile()
+    model = build(bundled_spec("ankle_3axis"))
     peroneus = sweep(model, "peroneus_brevis", "flexion")
     abductor = sweep(model, "abductor", "adduction")
     figures = [figure_sweep(peroneus, directory, "moment_arms_fig_10_3_peroneus_brevis",

@@ -30,7 +30,7 @@ import numpy as np
 from ..compiled import CompiledModel
 from ..models import bundled_spec
 from ..simulate import simulate
-from ..symbolic_model import load
+from ..pipeline import build
 from .figures import new_figure, save
 
 if TYPE_CHECKING:
@@ -264,7 +264,7 @@ def _verdict(holds: bool) -> str:
 
 def run() -> tuple[CompiledModel, Curves, StretchResult, ForceVelocity]:
     """All measurements (no files written)."""
-    model = load(bundled_spec("ergometer")).compile()
+    model = build(bundled_spec("ergometer"))
     ergometer = Ergometer(model)
     return model, curves(ergometer), stretch_with_activation(model, ergometer), force_velocity_curves(ergometer)
 

@@ -35,7 +35,7 @@ from ..models import bundled_spec
 from ..muscle import components
 from ..simulate import simulate_batch
 from ..spec import load_spec, with_muscle_properties
-from ..symbolic_model import derive
+from ..pipeline import build
 
 PATTERNS = ("A", "B", "C", "D", "E")
 SETS = ("I", "II", "III", "IV")
@@ -109,7 +109,7 @@ def load_variants(transform=None) -> dict[str, Variant]:
         if transform is not None:
             spec = transform(spec)
         _progress(f"  deriving and compiling property set {name}")
-        variants[name] = Variant(name, derive(spec).compile())
+        variants[name] = Variant(name, build(spec))
     return variants
 
 

@@ -18,10 +18,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..chapter_forms import three_segment_form, two_segment_form
 from ..compiled import CompiledModel
 from ..models import bundled_spec
-from ..symbolic_model import SymbolicModel, load
+from ..pipeline import compile_model
+from ..symbolic import SymbolicModel, load
+from ..symbolic.chapter_forms import three_segment_form, two_segment_form
 from .figures import new_figure, save
 from .markdown import table
 
@@ -130,7 +131,7 @@ def reproduce(directory: str | Path) -> Path:
     symbolic3 = load(bundled_spec("zajac_gordon_3seg"))
     form2, form3 = two_segment_form(symbolic2), three_segment_form(symbolic3)
     typo_residual = three_segment_form(symbolic3, typo=True).residual()
-    two, three = symbolic2.compile(), symbolic3.compile()
+    two, three = compile_model(symbolic2), compile_model(symbolic3)
     results = soleus_results(two, three)
     figure = _figure(three, results, directory)
     ankle_both = all(r.two_segment_ankle > 0 and r.three_segment_ankle > 0 for r in results)

@@ -29,8 +29,8 @@ from dataclasses import dataclass
 
 import sympy
 
-from .errors import ModelError
-from .symbolic_model import SymbolicModel
+from ..errors import ModelError
+from .model import SymbolicModel
 
 
 @dataclass(frozen=True)
@@ -70,7 +70,7 @@ def _chain(model: SymbolicModel, segments: int) -> list:
             f"(it has {len(joints)} joints and {len(model.bodies)} moving bodies)"
         )
     for joint, body in zip(joints, model.bodies):
-        arm = body.com.arms[-1]
+        arm = body.com.vectors[-1]
         if arm.y != 0:
             raise ModelError(f"segment '{body.name}': the chapter's form needs the centre of mass on the segment axis")
     for previous, joint in zip(joints, joints[1:]):
@@ -107,7 +107,7 @@ def two_segment_form(model: SymbolicModel) -> ChapterForm:
     """Eq. 10.1 for a fixed foot and one moving segment: ``θ̈ = T / Ĩ``, Ĩ = I + m c²."""
     (body,) = _chain(model, 2)
     i_tilde = sympy.Symbol("Itilde", positive=True)
-    c = body.com.arms[-1].x
+    c = body.com.vectors[-1].x
     definitions = {i_tilde: body.inertia + body.mass * c**2}
     theta, theta_dot, mass, torques = _in_absolute_angles(model, 1)
     accelerations = (torques[0] / i_tilde,)
@@ -129,8 +129,8 @@ def three_segment_form(model: SymbolicModel, typo: bool = False) -> ChapterForm:
     """
     shank, body = _chain(model, 3)
     i1, i2, ics = three_segment_symbols()
-    c1, c2 = shank.com.arms[-1].x, body.com.arms[-1].x
-    knee = body.com.arms[-2]
+    c1, c2 = shank.com.vectors[-1].x, body.com.vectors[-1].x
+    knee = body.com.vectors[-2]
     if knee.y != 0:
         raise ModelError("the chapter's form needs the knee on the shank's axis")
     l1 = knee.x

@@ -5,7 +5,7 @@ With generalized speeds ``u = q̇`` (the joint angular velocities), Kane's equat
 F*_i the generalized inertia forces, both formed with the partial velocities ``∂v/∂u_i``
 (Kane & Levinson 1985, *Dynamics: Theory and Applications*, ch. 6). For a body k with mass
 m_k, central inertia I_k and centre of mass ``r_k = r0 + Σ_a R(φ_a) d_a`` (see
-:mod:`nmsgen.kinematics`):
+:mod:`nmsgen.symbolic.planar_kinematics`):
 
 * partial velocity of the centre of mass: ``∂v_k/∂u_i = Σ_{a : i rotates a} R(φ_a) J d_a``;
 * ``F*_i = −Σ_j M_ij u̇_j + (velocity-product terms)``, with
@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import sympy
 
-from .kinematics import Tree, WorldPoint, relative_cross, relative_dot, rotated_perpendicular
+from .planar_kinematics import Tree, WorldPoint, relative_cross, relative_dot, rotated_perpendicular
 
 
 @dataclass(frozen=True)
@@ -55,8 +55,8 @@ def mass_matrix(tree: Tree, bodies: tuple[Body, ...]) -> sympy.ImmutableMatrix:
             for j in rotating:
                 if j >= i:
                     terms[i][j].append(body.inertia)
-        for a in body.com.arms:
-            for b in body.com.arms:
+        for a in body.com.vectors:
+            for b in body.com.vectors:
                 product = body.mass * relative_dot(tree, a, b)
                 for i in tree.ancestors[a.segment]:
                     for j in tree.ancestors[b.segment]:
@@ -81,17 +81,17 @@ def forcing(
     n = len(tree.speeds)
     terms: list[list[sympy.Expr]] = [[torque] for torque in joint_torques]
     for body in bodies:
-        for a in body.com.arms:
+        for a in body.com.vectors:
             perpendicular = rotated_perpendicular(tree, a)
             weight = -gravity * body.mass * perpendicular[1]
             velocity_product = sympy.Add(
-                *(tree.angular_velocity(b.segment) ** 2 * relative_cross(tree, a, b) for b in body.com.arms)
+                *(tree.angular_velocity(b.segment) ** 2 * relative_cross(tree, a, b) for b in body.com.vectors)
             )
             for i in tree.ancestors[a.segment]:
                 terms[i].append(weight)
                 terms[i].append(body.mass * velocity_product)
     for load in loads:
-        for a in load.point.arms:
+        for a in load.point.vectors:
             perpendicular = rotated_perpendicular(tree, a)
             work = load.fx * perpendicular[0] + load.fy * perpendicular[1]
             for i in tree.ancestors[a.segment]:

@@ -1,6 +1,6 @@
 """The evaluation program: M and f computed recursively, as a straight-line SymPy program.
 
-The readable equations (:mod:`nmsgen.kane`) are sums over every pair of segments, O(N²) terms
+The readable equations (:mod:`nmsgen.symbolic.kane`) are sums over every pair of segments, O(N²) terms
 per entry; evaluated as written they cost O(N⁴) operations. For code generation the same M and f
 are computed by the planar forms of two classic O(N)–O(N²) recursions (Featherstone 2008,
 *Rigid Body Dynamics Algorithms*, ch. 5–6), written as assignments to intermediate symbols so
@@ -24,11 +24,11 @@ from dataclasses import dataclass
 import sympy
 
 from .kane import Body, PointLoad
-from .kinematics import Arm, Tree
+from .planar_kinematics import BodyVector, Tree
 
 
 @dataclass(frozen=True)
-class Program:
+class EvaluationProgram:
     """Assignments ``(symbol, expression)`` in evaluation order, then M and f in their symbols."""
 
     assignments: tuple[tuple[sympy.Symbol, sympy.Expr], ...]
@@ -44,13 +44,13 @@ class Program:
 
 
 @dataclass(frozen=True)
-class SegmentLinks:
-    """What the recursion needs of one moving segment."""
+class SegmentJoint:
+    """What the recursion needs of one moving segment: its parent, its coordinate's index and its joint."""
 
     segment: str
     parent: str
     coordinate: int
-    location: Arm  # the segment's joint, in the parent's frame
+    location: BodyVector  # the segment's joint, in the parent's frame
 
 
 class _Builder:
@@ -78,17 +78,17 @@ def _dot(a: tuple, b: tuple) -> sympy.Expr:
     return a[0] * b[0] + a[1] * b[1]
 
 
-def program(tree: Tree, links: tuple[SegmentLinks, ...], bodies: tuple[Body, ...], loads: tuple[PointLoad, ...],
-            gravity: sympy.Expr, joint_torques: tuple[sympy.Expr, ...]) -> Program:
-    """The evaluation program of M and f for a planar tree (``links`` in topological order)."""
+def program(tree: Tree, joints: tuple[SegmentJoint, ...], bodies: tuple[Body, ...], loads: tuple[PointLoad, ...],
+            gravity: sympy.Expr, joint_torques: tuple[sympy.Expr, ...]) -> EvaluationProgram:
+    """The evaluation program of M and f for a planar tree (``joints`` in topological order)."""
     build = _Builder()
-    n = len(links)
+    n = len(joints)
     # Parameter-only lumped inertial properties of each segment, in its own frame.
-    mass = {link.segment: sympy.S.Zero for link in links}
-    moment = {link.segment: [sympy.S.Zero, sympy.S.Zero] for link in links}
-    inertia = {link.segment: sympy.S.Zero for link in links}
+    mass = {joint.segment: sympy.S.Zero for joint in joints}
+    moment = {joint.segment: [sympy.S.Zero, sympy.S.Zero] for joint in joints}
+    inertia = {joint.segment: sympy.S.Zero for joint in joints}
     for body in bodies:
-        arm = body.com.arms[-1]
+        arm = body.com.vectors[-1]
         mass[body.segment] += body.mass
         moment[body.segment][0] += body.mass * arm.x
         moment[body.segment][1] += body.mass * arm.y
@@ -111,13 +111,13 @@ def program(tree: Tree, links: tuple[SegmentLinks, ...], bodies: tuple[Body, ...
     acceleration: dict[str, tuple[sympy.Expr, sympy.Expr]] = {}
     location: dict[str, tuple[sympy.Expr, sympy.Expr]] = {}
     first_moment: dict[str, tuple[sympy.Expr, sympy.Expr]] = {}
-    for link in links:
-        s, p = link.segment, link.parent
-        location[s] = rotate(p, link.location.x, link.location.y)
+    for joint in joints:
+        s, p = joint.segment, joint.parent
+        location[s] = rotate(p, joint.location.x, joint.location.y)
         phi = tree.absolute_angle[s]
         trig[s] = (build.define(sympy.cos(phi)), build.define(sympy.sin(phi)))
         parent_omega = omega.get(p, sympy.S.Zero)
-        omega[s] = build.define(parent_omega + tree.speeds[link.coordinate])
+        omega[s] = build.define(parent_omega + tree.speeds[joint.coordinate])
         ax, ay = acceleration.get(p, (sympy.S.Zero, gravity))  # gravity: the base accelerates upward
         if parent_omega != 0:
             square = build.define(parent_omega**2)
@@ -126,24 +126,24 @@ def program(tree: Tree, links: tuple[SegmentLinks, ...], bodies: tuple[Body, ...
         first_moment[s] = rotate(s, *moment[s])
 
     # Point loads, per segment: world force and its moment about the segment's joint.
-    applied_force = {link.segment: [sympy.S.Zero, sympy.S.Zero] for link in links}
-    applied_moment = {link.segment: sympy.S.Zero for link in links}
+    applied_force = {joint.segment: [sympy.S.Zero, sympy.S.Zero] for joint in joints}
+    applied_moment = {joint.segment: sympy.S.Zero for joint in joints}
     for load in loads:
-        arm = load.point.arms[-1]
+        arm = load.point.vectors[-1]
         lever = rotate(arm.segment, arm.x, arm.y)
         applied_force[arm.segment][0] += load.fx
         applied_force[arm.segment][1] += load.fy
         applied_moment[arm.segment] += _cross(lever, (load.fx, load.fy))
 
     # Backward pass: RNEA forces and moments, CRBA composite mass, first moment and inertia.
-    children = {link.segment: [c for c in links if c.parent == link.segment] for link in links}
+    children = {joint.segment: [c for c in joints if c.parent == joint.segment] for joint in joints}
     force: dict[str, tuple] = {}
     bias: dict[str, sympy.Expr] = {}
     composite_mass: dict[str, sympy.Expr] = {}
     composite_moment: dict[str, tuple] = {}
     composite_inertia: dict[str, sympy.Expr] = {}
-    for link in reversed(links):
-        s = link.segment
+    for joint in reversed(joints):
+        s = joint.segment
         a, h, w2 = acceleration[s], first_moment[s], build.define(omega[s] ** 2)
         fx = mass[s] * a[0] - w2 * h[0] - applied_force[s][0]
         fy = mass[s] * a[1] - w2 * h[1] - applied_force[s][1]
@@ -167,20 +167,20 @@ def program(tree: Tree, links: tuple[SegmentLinks, ...], bodies: tuple[Body, ...
         composite_inertia[s] = build.define(total_inertia)
 
     matrix = sympy.zeros(n, n)
-    by_segment = {link.segment: link for link in links}
-    for link in links:
+    by_segment = {joint.segment: joint for joint in joints}
+    for joint in joints:
         # M_jj = Ī_j; going up the tree, M_ij = M_(child of i on the path),j + ℓ·h̄_j, since
         # O_j − O_i is the sum of the joint locations ℓ along the path.
-        j = link.coordinate
-        matrix[j, j] = composite_inertia[link.segment]
-        current = link
-        entry = composite_inertia[link.segment]
+        j = joint.coordinate
+        matrix[j, j] = composite_inertia[joint.segment]
+        current = joint
+        entry = composite_inertia[joint.segment]
         while current.parent in by_segment:
-            entry = build.define(entry + _dot(location[current.segment], composite_moment[link.segment]))
+            entry = build.define(entry + _dot(location[current.segment], composite_moment[joint.segment]))
             current = by_segment[current.parent]
             matrix[current.coordinate, j] = matrix[j, current.coordinate] = entry
-    forcing = sympy.Matrix([joint_torques[link.coordinate] - bias[link.segment] for link in links])
+    forcing = sympy.Matrix([joint_torques[joint.coordinate] - bias[joint.segment] for joint in joints])
     ordered = sympy.zeros(n, 1)
-    for link, value in zip(links, forcing):
-        ordered[link.coordinate] = value
-    return Program(tuple(build.assignments), sympy.ImmutableMatrix(matrix), sympy.ImmutableMatrix(ordered))
+    for joint, value in zip(joints, forcing):
+        ordered[joint.coordinate] = value
+    return EvaluationProgram(tuple(build.assignments), sympy.ImmutableMatrix(matrix), sympy.ImmutableMatrix(ordered))

@@ -7,8 +7,8 @@ along −y, as in planar models (:mod:`nmsgen.conventions`), so a planar model i
 of z-axis hinges. Generalized forces conjugate to the coordinates (joint torques, limit torques,
 muscles' r F) are added to Kane's forcing directly; gravity and point forces (inputs
 ``<force>.x, .y, .z``, N, world frame) enter as loads. The result is the same
-:class:`~nmsgen.symbolic_model.SymbolicModel` as for planar models, with M and f from
-``KanesMethod`` (its evaluation program has no intermediate assignments).
+:class:`~nmsgen.symbolic.model.SymbolicModel` as for planar models, with M and f from
+``KanesMethod`` and no evaluation program (code generation emits M and f as they are).
 """
 from __future__ import annotations
 
@@ -17,17 +17,20 @@ from types import MappingProxyType
 import sympy
 from sympy.physics import mechanics as me
 
-from . import recursive
-from .conventions import FORCE_COMPONENTS, TORQUE_SUFFIX
-from .errors import ModelError
-from .parameters import ModelSymbol, ParameterTable, subscripted
-from .spec import Position, Spec
-from .symbolic_model import PointKinematics, SymbolicModel, _exact_angle, muscles_and_generalized_forces
+from ..conventions import FORCE_COMPONENTS
+from ..errors import ModelError
+from ..parameters import ModelSymbol, ParameterTable, subscripted
+from ..spec import Position, Spec
+from .angles import exact_angle
+from .forces import joint_torque_inputs, muscles_and_generalized_forces
+from .model import PointKinematics, SymbolicModel
 
 SPATIAL_FORCE_COMPONENTS = FORCE_COMPONENTS + ("z",)
 
 
-class _SpatialDerivation:
+class SpatialDerivation:
+    """The derivation of one spatial spec; also the context its muscles are built in."""
+
     def __init__(self, spec: Spec) -> None:
         self.spec = spec
         self.table = ParameterTable()
@@ -40,7 +43,7 @@ class _SpatialDerivation:
         self.origin = me.Point("O")
         self.origin.set_vel(self.world, 0)
         base = spec.base
-        base_frame = self.world.orientnew("B", "Axis", [_exact_angle(base.angle), self.world.z])
+        base_frame = self.world.orientnew("B", "Axis", [exact_angle(base.angle), self.world.z])
         base_origin = self.origin.locatenew("Bo", base.origin[0] * self.world.x + base.origin[1] * self.world.y)
         base_origin.set_vel(self.world, 0)
         self.frames = {base.name: base_frame}
@@ -175,7 +178,7 @@ class _SpatialDerivation:
             force_inputs += components
             loads.append((named[force.point], components[0] * world.x + components[1] * world.y
                           + components[2] * world.z))
-        torques = tuple(ModelSymbol(f"{c.name}.{TORQUE_SUFFIX}", subscripted(r"\tau", c.name)) for c in spec.coordinates)
+        torques = joint_torque_inputs(spec)
         method = me.KanesMethod(world, q_ind=self._q, u_ind=self._u,
                                 kd_eqs=[q.diff() - u for q, u in zip(self._q, self._u)])
         method.kanes_equations(bodies, loads)
@@ -194,7 +197,7 @@ class _SpatialDerivation:
             inputs=torques + tuple(force_inputs) + tuple(s for m in muscles.values() for s in m.inputs),
             parameters=self.table.parameters(), mass_matrix=mass_matrix, forcing=forcing,
             points=MappingProxyType(points), bodies=(),
-            evaluation=recursive.Program((), mass_matrix, forcing),
+            evaluation=None,
             kinetic_energy=kinetic, potential_energy=self.model_expression(potential),
             muscles=MappingProxyType(muscles), muscle_forces=MappingProxyType(muscle_forces),
             muscle_states=tuple(s for m in muscles.values() for s in m.states),
@@ -204,5 +207,6 @@ class _SpatialDerivation:
 
 
 def derive_spatial(spec: Spec) -> SymbolicModel:
-    """Derive a spatial model (see the module docstring)."""
-    return _SpatialDerivation(spec).model()
+    """Derive a spatial model (see the module docstring); :func:`nmsgen.symbolic.derive` also
+    checks it at its initial state."""
+    return SpatialDerivation(spec).model()

@@ -129,8 +129,8 @@ def section_instructions(links_list) -> list[dict]:
     rows = []
     for links in links_list:
         model = nmsgen.derive(nmsgen.parse_spec(pendulum_chain_spec(links)))
-        folded = model.compile(fold_parameters=True).functions["forward_dynamics"].n_instructions()
-        parametric = model.compile().functions["forward_dynamics"].n_instructions()
+        folded = nmsgen.compile_model(model, fold_parameters=True).functions["forward_dynamics"].n_instructions()
+        parametric = nmsgen.compile_model(model).functions["forward_dynamics"].n_instructions()
         print(f"{links:3d} {folded:8d} {parametric:11d}")
         rows.append({"links": links, "folded": folded, "parametric": parametric})
     return rows
@@ -147,7 +147,7 @@ def section_evaluation(directory: str) -> dict:
     import mujoco
 
     print("\n## 3. One evaluation of the 3-link chain's dynamics (C, timed inside a C loop of 100,000 calls)")
-    model = nmsgen.derive(nmsgen.parse_spec(pendulum_chain_spec(3))).compile(fold_parameters=True)
+    model = nmsgen.build(nmsgen.parse_spec(pendulum_chain_spec(3)), fold_parameters=True)
     dynamics = model.functions["forward_dynamics"]
     x = ca.SX.sym("x", 6)
     r = ca.SX.sym("r", 5)
@@ -205,7 +205,7 @@ def mujoco_rollout(links: int, q0: np.ndarray, steps: int, timestep: float, runs
 
 def section_single_simulation(directory: str) -> dict:
     print("\n## 4. A 1-s simulation of the 3-link chain, RK4, dt = 1e-4 (10,000 steps)")
-    model = nmsgen.derive(nmsgen.parse_spec(pendulum_chain_spec(3))).compile(fold_parameters=True)
+    model = nmsgen.build(nmsgen.parse_spec(pendulum_chain_spec(3)), fold_parameters=True)
     grid = _grid(output_times(1.0, 0.01), set())
     function = simulation_function(model, grid, set(), "rk4", step=1e-4)
     compiled = build_library({"simulation": function}, "nmsgen_bench_sim", directory)["simulation"]
@@ -218,7 +218,7 @@ def section_single_simulation(directory: str) -> dict:
     theirs = median_time(run)
     states, _ = run()
     mujoco_final = states[0, -1, 1:4]
-    reference = model.simulate(1.0, 0.01, rtol=1e-13, atol=1e-13).states[-1]
+    reference = nmsgen.simulate(model, 1.0, 0.01, rtol=1e-13, atol=1e-13).states[-1]
     print(f"nmsgen, simulation loop in C:         {ours_c * 1e3:8.2f} ms")
     print(f"nmsgen, CasADi virtual machine:       {ours_vm * 1e3:8.2f} ms")
     print(f"MuJoCo rollout (C loop):              {theirs * 1e3:8.2f} ms")
@@ -232,7 +232,7 @@ def section_single_simulation(directory: str) -> dict:
 
 def section_batch(runs: int) -> dict:
     print(f"\n## 5. {runs:,} batched 1-s simulations of the 3-link chain (random initial angles), both cores")
-    model = nmsgen.derive(nmsgen.parse_spec(pendulum_chain_spec(3))).compile(fold_parameters=True)
+    model = nmsgen.build(nmsgen.parse_spec(pendulum_chain_spec(3)), fold_parameters=True)
     rng = np.random.default_rng(1)
     starts = np.tile(model.initial_state, (runs, 1))
     starts[:, :3] += rng.uniform(-0.3, 0.3, (runs, 3))
@@ -266,7 +266,7 @@ def section_stiff_muscle() -> dict:
     from nmsgen.models import bundled_spec
     from nmsgen.studies.muscle import ACTIVATION_ON, STRETCH_RATE
 
-    model = nmsgen.load(bundled_spec("ergometer")).compile(fold_parameters=True)
+    model = nmsgen.build(bundled_spec("ergometer"), fold_parameters=True)
     x0 = model.tendon_equilibrium(model.initial_state)
     x = ca.SX.sym("x", model.n_states)
     r = ca.SX.sym("r", len(model.inputs))
@@ -278,7 +278,7 @@ def section_stiff_muscle() -> dict:
     print(f"largest |eigenvalue| of the state Jacobian, activated: {np.abs(eigenvalues).max():.3g} 1/s")
     inputs = {name: [(0.0, speed)] for name in ("compliant.path_velocity", "rigid.path_velocity")}
     inputs.update({name: [(0.0, 0.0), (ACTIVATION_ON, 1.0)] for name in ("compliant.activation", "rigid.activation")})
-    reference = model.simulate(0.5, 0.01, x0=x0, inputs=inputs, rtol=1e-12, atol=1e-14).states[-1]
+    reference = nmsgen.simulate(model, 0.5, 0.01, x0=x0, inputs=inputs, rtol=1e-12, atol=1e-14).states[-1]
     results = {"max_abs_eigenvalue": float(np.abs(eigenvalues).max())}
     dae = {"x": x, "u": r, "ode": model.functions["forward_dynamics"](x, r)}
     for tolerance in (1e-6, 1e-9):
@@ -297,7 +297,7 @@ def section_stiff_muscle() -> dict:
         results[f"cvodes_{tolerance:g}"] = {"steps": int(steps), "wall_ms": wall * 1e3, "error_L0": error}
     for step in (1e-4, 2e-5, 1e-5):
         start = time.perf_counter()
-        final = model.simulate(0.5, 0.01, x0=x0, inputs=inputs, method="rk4", step=step).states[-1]
+        final = nmsgen.simulate(model, 0.5, 0.01, x0=x0, inputs=inputs, method="rk4", step=step).states[-1]
         wall = time.perf_counter() - start
         error = float(np.abs(final[:3] - reference[:3]).max() / 0.038)
         print(f"RK4 dt={step:g}: {round(0.5 / step):6d} steps, {wall * 1e3:7.1f} ms, error {error:.1e} L0"
@@ -434,7 +434,7 @@ def _leg_path_lengths(attachments) -> list[float]:
     for k, ends in enumerate(attachments):
         for end, (segment, position) in zip(("origin", "insertion"), ends):
             lines += ["", "[[points]]", f'name = "{end}_{k}"', f'segment = "{segment}"', f"position = {position}"]
-    skeleton = nmsgen.derive(nmsgen.parse_spec("\n".join(lines), "bench_leg_skeleton.toml")).compile()
+    skeleton = nmsgen.build(nmsgen.parse_spec("\n".join(lines), "bench_leg_skeleton.toml"))
     x0 = np.array(skeleton.initial_state)
     return [float(np.linalg.norm(skeleton.point(f"insertion_{k}", x0)[0] - skeleton.point(f"origin_{k}", x0)[0]))
             for k in range(len(attachments))]
@@ -464,7 +464,7 @@ def section_spatial(links: int, muscles: int) -> dict:
         start = time.perf_counter()
         model = nmsgen.derive(nmsgen.parse_spec(text, "bench.toml"))
         derived = time.perf_counter()
-        compiled = model.compile()
+        compiled = nmsgen.compile_model(model)
         built = time.perf_counter()
         instructions = compiled.functions["forward_dynamics"].n_instructions()
         print(f"{name}: derive {derived - start:.1f} s, generate + CasADi {built - derived:.1f} s, "
