@@ -95,11 +95,11 @@ class PlanarDerivation:
             self.parameter(owner, f"{quantity}_y", "y", place.y),
         )
 
-    def world_point(self, segment: str, arm: BodyVector) -> WorldPoint:
+    def world_point(self, segment: str, vector: BodyVector) -> WorldPoint:
         base = self.spec.base
         origin = (sympy.Float(base.origin[0]) if base.origin[0] else sympy.S.Zero,
                   sympy.Float(base.origin[1]) if base.origin[1] else sympy.S.Zero)
-        return WorldPoint(segment, origin, self.joint_vectors[segment] + (arm,))
+        return WorldPoint(segment, origin, self.joint_vectors[segment] + (vector,))
 
     # -- bodies and loads ----------------------------------------------------------
 
