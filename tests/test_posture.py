@@ -36,7 +36,7 @@ GRAVITY_TORQUE = -MASS * GRAVITY * (LENGTH / 2) * math.cos(ANGLE)
 
 @pytest.fixture(scope="module")
 def lever():
-    model = nmsgen.derive(nmsgen.parse_spec(SPEC, "held_lever.toml")).compile()
+    model = nmsgen.build(nmsgen.parse_spec(SPEC, "held_lever.toml"))
     return model, np.array(model.initial_state)
 
 

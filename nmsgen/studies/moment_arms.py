@@ -27,7 +27,7 @@ import numpy as np
 from ..analyses.moment_arms import Sweep, dominant_axes, sweep
 from ..compiled import CompiledModel
 from ..models import bundled_spec
-from ..symbolic_model import load
+from ..pipeline import build
 from .figures import new_figure, save
 from .markdown import table
 
@@ -89,7 +89,7 @@ def _muscle_axes(model: CompiledModel) -> tuple[MuscleAxes, ...]:
 
 def run() -> MomentArmsResults:
     """The sweeps of ``ankle_3axis.toml`` and the claims' measures (no files written)."""
-    model = load(bundled_spec("ankle_3axis")).compile()
+    model = build(bundled_spec("ankle_3axis"))
     peroneus = sweep(model, "peroneus_brevis", "flexion")
     abductor = sweep(model, "abductor", "adduction")
     ratio = np.abs(peroneus.moment_arms["adduction"]) / np.maximum(np.abs(peroneus.moment_arms["flexion"]), 1e-12)

@@ -30,7 +30,7 @@ import numpy as np
 from ..compiled import CompiledModel
 from ..models import bundled_spec
 from ..simulate import simulate
-from ..symbolic_model import load
+from ..pipeline import build
 from .figures import new_figure, save
 
 if TYPE_CHECKING:
@@ -275,7 +275,7 @@ class MuscleResults:
 
 def run() -> MuscleResults:
     """All measurements (no files written)."""
-    model = load(bundled_spec("ergometer")).compile()
+    model = build(bundled_spec("ergometer"))
     ergometer = Ergometer(model)
     return MuscleResults(model=model, curves=curves(ergometer), stretch=stretch_with_activation(model, ergometer),
                          force_velocity=force_velocity_curves(ergometer))

@@ -41,8 +41,8 @@ from ..impedance import EndpointImpedance, directions, ellipse
 from ..models import bundled_spec
 from ..muscle import components
 from ..simulate import simulate_batch
+from ..pipeline import build
 from ..spec import Spec, load_spec, with_muscle_properties
-from ..symbolic_model import derive
 from .options import Knockout
 
 PATTERNS = ("A", "B", "C", "D", "E")
@@ -152,7 +152,7 @@ def load_models(transform: Callable[[Spec], Spec] | None = None) -> dict[str, Co
         if transform is not None:
             spec = transform(spec)
         progress(f"  deriving and compiling property set {name}")
-        models[name] = derive(spec).compile()
+        models[name] = build(spec)
     return models
 
 

@@ -18,10 +18,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..chapter_forms import three_segment_form, two_segment_form
 from ..compiled import CompiledModel
 from ..models import bundled_spec
-from ..symbolic_model import load
+from ..pipeline import compile_model
+from ..symbolic import SymbolicModel, load
+from ..symbolic.chapter_forms import three_segment_form, two_segment_form
 from .figures import new_figure, save
 from .markdown import table
 
@@ -144,7 +145,7 @@ def run() -> ZajacGordonResults:
     symbolic3 = load(bundled_spec("zajac_gordon_3seg"))
     form2, form3 = two_segment_form(symbolic2), three_segment_form(symbolic3)
     typo_residual = three_segment_form(symbolic3, typo=True).residual()
-    two, three = symbolic2.compile(), symbolic3.compile()
+    two, three = compile_model(symbolic2), compile_model(symbolic3)
     return ZajacGordonResults(
         two_segment_latex=symbolic2.equations_latex(), three_segment_latex=symbolic3.equations_latex(),
         two_segment_residual=tuple(form2.residual()), two_segment_agrees=form2.agrees(),

@@ -1,0 +1,167 @@
+"""The symbolic model's records: ``SymbolicModel`` and ``PointKinematics``, and the check of a
+derived model at its initial state.
+
+``SymbolicModel`` holds ``M(q, p)`` and ``f(q, u, r, p)`` separately (``M u̇ = f``), the named
+points' position, velocity and Jacobian, and the energies. Every expression renders as LaTeX in
+a notebook. Coordinates q are the joint angles (rad), speeds u their rates (rad/s), inputs r
+the joint torques (N m) then the point forces' world components (N), parameters p as in
+:mod:`nmsgen.parameters`. Conventions: :mod:`nmsgen.conventions`. The derivations that build it
+are in :mod:`nmsgen.symbolic` (planar, spatial).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+import sympy
+
+from ..errors import SpecError
+from ..muscle import assembly
+from ..parameters import ModelSymbol, Parameter
+from ..spec import Spec
+from .kane import Body
+from .recursive import EvaluationProgram
+
+
+@dataclass(frozen=True)
+class PointKinematics:
+    """A named point's world position (m), velocity (m/s) and Jacobian ∂position/∂q (m/rad)."""
+
+    name: str
+    position: sympy.ImmutableMatrix
+    velocity: sympy.ImmutableMatrix
+    jacobian: sympy.ImmutableMatrix
+
+
+@dataclass(frozen=True)
+class SymbolicModel:
+    """The derived equations of one model. Immutable; build it with :func:`nmsgen.symbolic.derive`.
+
+    ``bodies`` are the moving rigid bodies and particles (mass, central inertia, centre of mass)
+    the planar equations were assembled from (empty for spatial models, whose bodies live in
+    SymPy's mechanics objects). ``evaluation``, when a derivation has one, computes the same M and
+    f recursively (:mod:`nmsgen.symbolic.recursive`, planar models): code generation emits it, and
+    the readable ``mass_matrix`` and ``forcing`` where there is none (spatial models).
+
+    Muscles (:mod:`nmsgen.muscle.assembly`) enter f as ``r(q) F`` with F a symbol per muscle
+    (``muscle_forces`` maps it to its expression), and may add states z (fascicle length and
+    velocity of a compliant tendon, activation dynamics) with rates ``muscle_state_rates``; the
+    full state is ``x = [q; u; z]``.
+    """
+
+    spec: Spec
+    coordinates: tuple[sympy.Symbol, ...]
+    speeds: tuple[sympy.Symbol, ...]
+    inputs: tuple[sympy.Symbol, ...]
+    parameters: tuple[Parameter, ...]
+    mass_matrix: sympy.ImmutableMatrix
+    forcing: sympy.ImmutableMatrix
+    points: Mapping[str, PointKinematics]
+    bodies: tuple[Body, ...]
+    evaluation: EvaluationProgram | None
+    kinetic_energy: sympy.Expr
+    potential_energy: sympy.Expr
+    muscles: Mapping[str, assembly.MusculotendonModel]
+    muscle_forces: Mapping[sympy.Symbol, sympy.Expr]
+    muscle_states: tuple[sympy.Symbol, ...]
+    muscle_state_rates: sympy.ImmutableMatrix
+    muscle_state_initial: tuple[float, ...]
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    @property
+    def coordinate_names(self) -> tuple[str, ...]:
+        """The coordinates' names (a single-axis joint's coordinate is named after the joint)."""
+        return tuple(c.name for c in self.spec.coordinates)
+
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        return tuple(s.name for s in self.inputs)
+
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        return tuple(p.name for p in self.parameters)
+
+    def parameter_defaults(self) -> dict[sympy.Symbol, float]:
+        return {p.symbol: p.default for p in self.parameters}
+
+    def initial_state(self) -> tuple[float, ...]:
+        """The spec's initial joint angles (rad), zero speeds, then the muscle states' initial values."""
+        return (tuple(c.initial_angle for c in self.spec.coordinates) + (0.0,) * len(self.speeds)
+                + self.muscle_state_initial)
+
+    def latex(self, expression: sympy.Basic) -> str:
+        """LaTeX of any expression of this model (its symbols print in their LaTeX forms)."""
+        return sympy.latex(expression)
+
+    def equations_latex(self) -> str:
+        """``M(q) \\dot u = f(q, u, r)`` written out."""
+        accelerations = sympy.Matrix([ModelSymbol(f"d{s.name}", rf"\dot{{{sympy.latex(s)}}}") for s in self.speeds])
+        return rf"{sympy.latex(self.mass_matrix)} {sympy.latex(accelerations)} = {sympy.latex(self.forcing)}"
+
+    def _repr_latex_(self) -> str:
+        return f"$${self.equations_latex()}$$"
+
+
+def _initial_values(model: SymbolicModel) -> dict[sympy.Symbol, sympy.Expr]:
+    """Numbers for every symbol at the spec's initial state: default parameters, zero inputs."""
+    values = {p.symbol: sympy.Float(p.default) for p in model.parameters}
+    states = model.coordinates + model.speeds + model.muscle_states
+    values.update({x: sympy.Float(v) for x, v in zip(states, model.initial_state())})
+    values.update({r: sympy.S.Zero for r in model.inputs})
+    return values
+
+
+def _number(expression: sympy.Expr, values: dict) -> float:
+    try:
+        return float(expression.xreplace(values).evalf())
+    except (TypeError, ValueError, OverflowError):  # a complex number or an unevaluated function
+        return math.nan
+
+
+def _finite_in_double(expression: sympy.Expr, values: dict) -> bool:
+    """Whether ``expression`` and every exponential or non-integer power in it is finite in
+    double precision at ``values`` (SymPy's own numbers do not overflow, the generated code's do)."""
+    expression = sympy.sympify(expression)
+    parts = [a for a in expression.atoms(sympy.exp, sympy.Pow) if not (a.is_Pow and a.exp.is_Integer)]
+    return all(math.isfinite(_number(part, values)) for part in [expression] + parts)
+
+
+def check_initial_state(model: SymbolicModel) -> None:
+    """Evaluate the muscle forces, M, f and the muscle-state rates at the initial state (in double
+    precision, as the generated code will); raise a :class:`SpecError` naming the likely field
+    when one is not finite or M is singular."""
+    spec = model.spec
+    values = _initial_values(model)
+    for index, (symbol, expression) in enumerate(model.muscle_forces.items()):
+        if not _finite_in_double(expression, values):
+            raise SpecError(spec.file, f"muscles[{index}] ({spec.muscles[index].name})",
+                            "the muscle force is not finite at the initial state (it overflows in double precision); "
+                            "check its lengths and overrides")
+        values[symbol] = sympy.Float(_number(expression, values))
+    n = len(model.coordinates)
+    mass = np.array([[_number(model.mass_matrix[i, j], values) for j in range(n)] for i in range(n)])
+    forcing = np.array([_number(model.forcing[i], values) if _finite_in_double(model.forcing[i], values) else math.nan
+                        for i in range(n)])
+    if not np.isfinite(mass).all():
+        raise SpecError(spec.file, "segments", "the mass matrix is not finite at the initial state; "
+                                               "check the masses, inertias and lengths")
+    try:
+        if n:
+            np.linalg.cholesky(mass)  # M is symmetric positive definite, or the tree is degenerate
+        accelerations = np.linalg.solve(mass, forcing) if n else forcing
+    except np.linalg.LinAlgError:
+        raise SpecError(spec.file, "segments", "the mass matrix is singular (not positive definite) at the initial "
+                                               "state; check the masses, inertias and joint axes") from None
+    for name, value in zip(model.coordinate_names, accelerations):
+        if not math.isfinite(value):
+            raise SpecError(spec.file, "joints", f"the acceleration of coordinate '{name}' is not finite at the "
+                                                 "initial state; check gravity, joint limits and the muscles crossing it")
+    for symbol, rate in zip(model.muscle_states, model.muscle_state_rates):
+        if not _finite_in_double(rate, values):
+            raise SpecError(spec.file, "muscles", f"the rate of muscle state '{symbol.name}' is not finite at the "
+                                                  "initial state; check that muscle's parameters and overrides")
