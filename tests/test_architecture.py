@@ -21,7 +21,7 @@ PACKAGE_ROOT = Path(__file__).resolve().parent.parent / "nmsgen"
 STAGES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("helpers", ("nmsgen.errors", "nmsgen.conventions", "nmsgen.parameters", "nmsgen.version",
                  "nmsgen.models", "nmsgen.output_files", "nmsgen.muscle.parameter_sets")),
-    ("spec", ("nmsgen.spec", "nmsgen.spec_muscles")),
+    ("spec", ("nmsgen.spec",)),
     ("symbolic", ("nmsgen.symbolic", "nmsgen.muscle")),
     ("codegen", ("nmsgen.codegen",)),
     ("compiled", ("nmsgen.compiled",)),
@@ -234,7 +234,7 @@ def test_a_private_name_is_found_and_a_submodule_is_not_a_name(tmp_path):
 
 @pytest.mark.parametrize("module, expected", [
     ("nmsgen", "api"), ("nmsgen.symbolic.kane", "symbolic"), ("nmsgen.muscle.assembly", "symbolic"),
-    ("nmsgen.muscle.parameter_sets", "helpers"), ("nmsgen.spec_muscles", "spec"), ("nmsgen.studies.preflex", "studies"),
+    ("nmsgen.muscle.parameter_sets", "helpers"), ("nmsgen.spec.muscles", "spec"), ("nmsgen.studies.preflex", "studies"),
 ])
 def test_a_module_takes_the_stage_of_its_longest_prefix(module, expected):
     assert STAGES[stage(module)][0] == expected
