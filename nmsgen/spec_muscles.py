@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 from .muscle.parameter_sets import DEFAULT_SET, FIBER_SETS
+from .muscle.registry import DEFAULT_MODEL, registered_models
 from .parameters import check_relations
 
 #: Limits (README, "Limits"): a degree-300 polynomial or a 10,000-point path is no muscle.
@@ -91,6 +92,7 @@ class Muscle:
     prescribed: bool
     fibers: tuple[FiberPopulation, ...]
     source: str
+    model: str = DEFAULT_MODEL       # the muscle model (nmsgen.muscle.registry)
 
     @property
     def geometry(self) -> str:
@@ -105,7 +107,7 @@ _MUSCLE_KEYS = {
     "origin", "insertion", "max_isometric_force", "optimal_fascicle_length", "max_fascicle_length",
     "properties", "force_length", "force_velocity", "passive", "passive_viscosity", "tendon", "tendon_length",
     "junction_mass", "initial_fascicle_length", "path_length", "moment_arms", "moment_arm_polynomials", "path",
-    "prescribed", "activation", "parameter_set", "overrides", "fibers", "source",
+    "prescribed", "activation", "parameter_set", "overrides", "fibers", "source", "model",
 }
 
 
@@ -271,8 +273,16 @@ def validate_muscle(v, item: Any, field: str, claim, segments: set[str], crossed
         name, origin, insertion, force, optimal, maximal, switches["force_length"], switches["force_velocity"],
         switches["passive"], switches["passive_viscosity"], tendon, tendon_length, junction_mass,
         initial_length, path_length, moment_arms, polynomials, path, prescribed, fibers,
-        v.string(entry.get("source", ""), f"{field}.source"),
+        v.string(entry.get("source", ""), f"{field}.source"), _model(v, entry, field),
     )
+
+
+def _model(v, entry: dict, field: str) -> str:
+    """The muscle model's name, one of the registered models."""
+    model = v.string(entry.get("model", DEFAULT_MODEL), f"{field}.model")
+    if model not in registered_models():
+        raise v.fail(f"{field}.model", f"unknown muscle model '{model}'; registered: {', '.join(registered_models())}")
+    return model
 
 
 def _overrides(v, value: Any, field: str) -> tuple[tuple[str, float], ...]:

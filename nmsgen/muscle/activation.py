@@ -16,27 +16,33 @@ Kinds (the spec's ``activation``):
   fibers ``dY/dt = (1 − cY (1 − exp(−|V|/VY)) − Y)/TY``; sag in fast fibers
   ``dS/dt = (a_S − S)/TS`` with ``a_S = aS2`` if f_eff > 0.1 else ``aS1``.
 
-Each function returns the activation expression and the states it adds, as SymPy expressions.
+Each function returns the activation expression and the states it adds, as SymPy expressions;
+:data:`ACTIVATION_DYNAMICS` registers one builder per kind (adding a kind = one function and one
+entry there, and its name in :data:`nmsgen.spec_muscles.ACTIVATION_KINDS`).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from types import MappingProxyType
+from typing import Callable, Mapping, Protocol
 
 import sympy
 
+from ..parameters import key_letter
+from ..spec_muscles import FiberPopulation
 from .components import Parameters, nonnegative_power
 
 
 @dataclass(frozen=True)
 class ActivationDynamics:
     """Activation of one population: ``activation`` in terms of ``states`` (with their rates
-    ``rates`` and initial values ``initial``)."""
+    ``rates`` and initial values ``initial``) and of the model ``inputs`` it reads."""
 
     activation: sympy.Expr
     states: tuple[sympy.Symbol, ...]
     rates: tuple[sympy.Expr, ...]
     initial: tuple[float, ...]
+    inputs: tuple[sympy.Symbol, ...] = ()
 
 
 def first_order(excitation: sympy.Expr, state: sympy.Symbol, rise_time: sympy.Expr,
@@ -80,3 +86,82 @@ def virtual_muscle(firing_rate: sympy.Expr, L: sympy.Expr, V: sympy.Expr, parame
              (L - length_lag) ** 3 / ((1 - activation) * p["TL"])]
     rates.append(yield_rate if slow else sag_rate)
     return ActivationDynamics(activation, tuple(states), tuple(rates), tuple(initial))
+
+
+class ActivationContext(Protocol):
+    """What the symbolic stage provides to build an activation (part of :class:`nmsgen.muscle.model.Context`)."""
+
+    def parameter(self, owner: str, quantity: str, letter: str, default: float) -> sympy.Symbol: ...
+    def symbol(self, name: str, letter: str, owner: str, extra: str = "") -> sympy.Symbol: ...
+
+
+@dataclass(frozen=True)
+class FiberState:
+    """The fiber population an activation drives: the population, the owner of its parameters and
+    symbols (``muscle`` or ``muscle.fiber``), its muscle-model parameters (names of
+    :mod:`.parameter_sets` to symbols), the fascicle's normalised length ``L`` (L0) and velocity
+    ``V`` (L0/s), and the normalised fascicle length at the initial state."""
+
+    fiber: FiberPopulation
+    owner: str
+    parameters: Parameters
+    L: sympy.Expr
+    V: sympy.Expr
+    initial_length: float
+
+
+ActivationBuilder = Callable[[FiberState, ActivationContext], ActivationDynamics]
+
+
+def constant_activation(state: FiberState, context: ActivationContext) -> ActivationDynamics:
+    """A parameter held for the whole simulation."""
+    a = context.parameter(state.owner, "activation", "a", state.fiber.activation.level)
+    return ActivationDynamics(a, (), (), ())
+
+
+def input_activation(state: FiberState, context: ActivationContext) -> ActivationDynamics:
+    """A model input ``<owner>.activation``, applied directly."""
+    a = context.symbol(f"{state.owner}.activation", "a", state.owner)
+    return ActivationDynamics(a, (), (), (), inputs=(a,))
+
+
+def first_order_activation(state: FiberState, context: ActivationContext) -> ActivationDynamics:
+    """Excitation ``<owner>.excitation`` (an input) filtered by :func:`first_order`."""
+    who, spec = state.owner, state.fiber.activation
+    excitation = context.symbol(f"{who}.excitation", "e", who)
+    activation = context.symbol(f"{who}.activation", "a", who)
+    model = first_order(excitation, activation,
+                        context.parameter(who, "rise_time", r"T_{\mathrm{rise}}", spec.rise_time),
+                        context.parameter(who, "fall_time", r"T_{\mathrm{fall}}", spec.fall_time), spec.level)
+    return ActivationDynamics(model.activation, model.states, model.rates, model.initial, inputs=(excitation,))
+
+
+def virtual_muscle_activation(state: FiberState, context: ActivationContext) -> ActivationDynamics:
+    """Firing rate ``<owner>.firing_rate`` (an input, f0.5) through :func:`virtual_muscle`;
+    raises KeyError naming the parameters the fiber's set lacks."""
+    who, symbols = state.owner, state.parameters
+    slow = "cY" in symbols
+    missing = [k for k in (("Tf1", "Tf2", "Tf3", "Tf4") + (("cY", "VY", "TY") if slow else ("aS1", "aS2", "TS")))
+               if k not in symbols]
+    if missing:
+        raise KeyError(f"Virtual Muscle activation needs {', '.join(missing)}, "
+                       f"which parameter set '{state.fiber.parameter_set}' lacks; give them under overrides")
+    firing = context.symbol(f"{who}.firing_rate", r"f_{\mathrm{env}}", who)
+    model = virtual_muscle(firing, state.L, state.V, symbols,
+                           lambda name: context.symbol(f"{who}.{name}", key_letter(name), who),
+                           state.initial_length, slow=slow)
+    return ActivationDynamics(model.activation, model.states, model.rates, model.initial, inputs=(firing,))
+
+
+#: Activation dynamics by the spec's activation kind.
+ACTIVATION_DYNAMICS: Mapping[str, ActivationBuilder] = MappingProxyType({
+    "constant": constant_activation,
+    "input": input_activation,
+    "first_order": first_order_activation,
+    "virtual_muscle": virtual_muscle_activation,
+})
+
+
+def build_activation(state: FiberState, context: ActivationContext) -> ActivationDynamics:
+    """The activation dynamics of ``state.fiber`` (by its activation kind)."""
+    return ACTIVATION_DYNAMICS[state.fiber.activation.kind](state, context)
