@@ -18,6 +18,7 @@ import sympy
 from sympy.printing.pycode import PythonCodePrinter
 
 from . import __version__
+from .muscle.registry import DEFAULT_MODEL
 from .symbolic_model import SymbolicModel
 
 TEMPLATE_PACKAGE = "nmsgen.templates"
@@ -208,12 +209,22 @@ def generate_module(model: SymbolicModel) -> str:
         kinetic_energy=kinetic,
         potential_energy=potential,
         muscle_states=repr(tuple(state_names)),
-        muscle_outputs=repr({m.name: tuple(m.outputs) for m in muscles}),
+        muscle_outputs=repr({m.name: m.schema.names for m in muscles}),
+        muscle_models=_muscle_models(muscles),
         equilibrium_states=repr(equilibrium_states),
         state_rates=state_rates,
         muscle_values=muscle_values,
         equilibrium=equilibrium,
     )
+
+
+def _muscle_models(muscles) -> str:
+    """The ``MUSCLE_MODELS`` line of the muscles whose model is not the default (none: no line)."""
+    models = {m.name: m.model for m in muscles if m.model != DEFAULT_MODEL}
+    if not models:
+        return ""
+    return ("\n#: Muscle models other than the default (nmsgen.muscle.registry.DEFAULT_MODEL), by muscle."
+            f"\nMUSCLE_MODELS = {models!r}")
 
 
 def write_module(model: SymbolicModel, directory: str | Path, force: bool = False) -> Path:

@@ -22,6 +22,8 @@ import casadi as ca
 import numpy as np
 
 from .errors import ModelError, ValueRuleError
+from .muscle.outputs import OutputSchema
+from .muscle.registry import DEFAULT_MODEL
 from .parameters import RULES, Rule, check_relations, input_rule, parameter_rule
 
 _SPEED = Rule("speed", "rad/s", "any", 1e4)
@@ -48,6 +50,7 @@ class CompiledModel:
     muscle_states: tuple[str, ...] = ()
     muscles: Mapping[str, tuple[str, ...]] = field(default_factory=lambda: MappingProxyType({}))
     equilibrium_states: tuple[int, ...] = ()
+    muscle_models: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
 
     @classmethod
     def from_module(cls, module: types.ModuleType, fold_parameters: bool | Sequence[float] = False
@@ -76,6 +79,8 @@ class CompiledModel:
             muscle_states=tuple(module.MUSCLE_STATES),
             muscles=MappingProxyType({k: tuple(v) for k, v in module.MUSCLES.items()}),
             equilibrium_states=tuple(module.EQUILIBRIUM_STATES),
+            muscle_models=MappingProxyType({name: getattr(module, "MUSCLE_MODELS", {}).get(name, DEFAULT_MODEL)
+                                            for name in module.MUSCLES}),
         )
         if folded is not None:
             model.check_parameter_vector(folded)
@@ -225,10 +230,18 @@ class CompiledModel:
         position, velocity, jacobian = self._call(f"point_{name}", x, parameters=parameters)
         return position.ravel(), velocity.ravel(), jacobian
 
-    def muscle(self, name: str, x, r=None, parameters=None) -> dict[str, float]:
-        """Outputs of muscle ``name`` at state ``x`` (SI units; see nmsgen.muscle.assembly)."""
+    def muscle_schema(self, name: str) -> OutputSchema:
+        """The output schema of muscle ``name``: which output is each moment arm, torque, force."""
+        self._check_muscle(name)
+        return OutputSchema.from_names(self.muscles[name], self.coordinates)
+
+    def _check_muscle(self, name: str) -> None:
         if name not in self.muscles:
             raise ModelError(f"model '{self.name}' has no muscle '{name}'; muscles: {', '.join(self.muscles) or 'none'}")
+
+    def muscle(self, name: str, x, r=None, parameters=None) -> dict[str, float]:
+        """Outputs of muscle ``name`` at state ``x`` by name (SI units; :meth:`muscle_schema`)."""
+        self._check_muscle(name)
         r = np.zeros(len(self.inputs)) if r is None else r
         values = self._call(f"muscle_{name}", x, r, parameters=parameters)
         return {key: float(np.asarray(v).item()) for key, v in zip(self.muscles[name], values)}

@@ -48,7 +48,9 @@ stay constant (reflex-free).
 
 Attribution (``stiffness_attribution``, ``viscosity_attribution``): the exact matrices split into
 the contribution of gravity, of each muscle's changing moment arms ("geometry", dr/dq · F) and
-of each muscle's force components: its active force-length and force-velocity terms
+of each muscle's force components, the factors of the terms its muscle model declares
+(:class:`nmsgen.muscle.model.ForceTerm`, by the product rule); for Brown–Scott–Loeb: its active
+force-length and force-velocity terms
 (F0 a FV dFL and F0 a FL dFV), the thick-filament compression and the passive stretch element;
 for viscosity also the velocity products. Chain rule: ``d(rF) = dr F + r (F0 a (FV dFL + FL dFV)
 + dFcompress + dFstretch)``; the parts add up to the total (the force is not clipped at zero at
@@ -72,6 +74,7 @@ import numpy as np
 
 from .compiled import CompiledModel
 from .errors import ModelError
+from .muscle.registry import muscle_model
 
 TENDON_RULES = ("force_balance", "resting_fascicle")
 EQUILIBRIUM_TOLERANCE = 1e-3   # largest |generalized force| / largest force acting at a joint
@@ -225,18 +228,19 @@ class EndpointImpedance:
         n = model.n_coordinates
         correction = ca.MX.zeros(n)
         for name in model.muscles:
-            values = self._outputs(name, x, r, p)
+            values, schema = self._outputs(name, x, r, p), model.muscle_schema(name)
             for j, joint in enumerate(model.coordinates):
-                if f"torque.{joint}" in values:
-                    torque = values[f"moment_arm.{joint}"] * values["contractile_force"] - values[f"torque.{joint}"]
+                if joint in schema.torques:
+                    torque = values[schema.moment_arms[joint]] * values[schema.fascicle_force] - values[schema.torques[joint]]
                     correction = correction + ca.vertcat(*[torque if k == j else 0 for k in range(n)])
         return correction
 
     def _whole_path_velocity(self, x: ca.MX, r: ca.MX, p: ca.MX, compliant: list[tuple[int, str]]) -> ca.MX:
         """``"resting_fascicle"``: each compliant fascicle keeps its length and moves with its path."""
+        model = self.model
         moving = x
         for index, name in compliant:
-            moving = ca.vertcat(moving[:index + 1], self._outputs(name, x, r, p)["path_velocity"], moving[index + 2:])
+            moving = ca.vertcat(moving[:index + 1], self._outputs(name, x, r, p)[model.muscle_schema(name).path_velocity], moving[index + 2:])
         return moving
 
     def _with_fascicles(self, x: ca.MX, fascicles: ca.MX) -> ca.MX:
@@ -260,14 +264,14 @@ class EndpointImpedance:
                         for _, name in compliant}
         residuals = []
         for k, (_, name) in enumerate(compliant):
-            out = self._outputs(name, state, r, p)
-            tendon, fascicle = out["tendon_force"], out["contractile_force"]
+            out, schema = self._outputs(name, state, r, p), model.muscle_schema(name)
+            tendon, fascicle = out[schema.tendon_force], out[schema.fascicle_force]
             tendon_stiffness = -ca.jacobian(tendon, fascicles)[2 * k]       # dF_SE/d(L − ℓ), N/m
             fascicle_stiffness = ca.jacobian(fascicle, fascicles)[2 * k]    # ∂F_CE/∂ℓ, N/m
             share = tendon_stiffness / (tendon_stiffness + fascicle_stiffness)
             force_scale, length_scale = self._scales[name]
             residuals += [(tendon - fascicle) / force_scale,
-                          (fascicles[2 * k + 1] - share * out["path_velocity"]) / length_scale]
+                          (fascicles[2 * k + 1] - share * out[schema.path_velocity]) / length_scale]
         return ca.Function("steady_motion", [fascicles, x, r, p], [ca.vertcat(*residuals)]).expand()
 
     def _steady_expression(self, x: ca.MX, solved: np.ndarray) -> ca.MX:
@@ -353,7 +357,7 @@ class EndpointImpedance:
         muscles in ``which``: the force residual falls from positive (taut tendon, short fascicle)
         to negative (slack tendon); the bracket is grown from the resting length outward."""
         rest = self._pairs(state)[0::2]
-        paths = np.array([self.model.muscle(name, state, self.inputs, self.parameters)["path_length"]
+        paths = np.array([self.model.muscle(name, state, self.inputs, self.parameters)[self.model.muscle_schema(name).path_length]
                           for name in self._names])
 
         def force(lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -448,8 +452,8 @@ class EndpointImpedance:
         weightless[model.parameters.index("gravity")] = 0.0
         acting = np.abs(forces - model.forcing(base, self.inputs, weightless))
         for name in model.muscles:
-            out = model.muscle(name, base, self.inputs, self.parameters)
-            acting += np.abs([out.get(f"torque.{joint}", 0.0) for joint in model.coordinates])
+            out, torques = model.muscle(name, base, self.inputs, self.parameters), model.muscle_schema(name).torques
+            acting += np.abs([out[torques[c]] if c in torques else 0.0 for c in model.coordinates])
         largest = float(np.abs(forces).max())
         relative = largest / float(acting.max()) if acting.max() > 0 else (math.inf if largest > 0 else 0.0)
         accelerations = model.forward_dynamics(base, self.inputs, self.parameters)[n:2 * n]
@@ -508,7 +512,7 @@ class EndpointImpedance:
         """Whether muscle ``name`` is slack in ``state``: fascicle force clipped at zero, the tendon
         force left below SLACK_FORCE F0 (then it transmits that, and no balance exists)."""
         out = self.model.muscle(name, state, self.inputs, self.parameters)
-        return out["contractile_force"] == 0.0 and 0.0 <= force_residual < SLACK_FORCE
+        return out[self.model.muscle_schema(name).fascicle_force] == 0.0 and 0.0 <= force_residual < SLACK_FORCE
 
     def viscosity_by_velocity(self, x0: np.ndarray, speed: float = 0.1, count: int = 24) -> Measurement:
         """B (N s/m) fitted to the restoring-force changes of ``count`` movements at ``speed`` m/s."""
@@ -560,12 +564,13 @@ class EndpointImpedance:
         for name, outputs in model.muscles.items():
             if f"{name}.activation" not in values:
                 raise ModelError(f"muscle '{name}': attribution needs one fiber population with constant activation")
+            schema = model.muscle_schema(name)
             out = dict(zip(outputs, model.functions[f"muscle_{name}"](x, zero, *extra)))
-            arms = ca.vertcat(*[out.get(f"moment_arm.{joint}", 0) for joint in model.coordinates])
-            velocity_products -= arms * out["force"]
+            arms = ca.vertcat(*[out[schema.moment_arms[c]] if c in schema.moment_arms else 0
+                                for c in model.coordinates])
+            velocity_products -= arms * out[schema.force]
             parts[f"{name}.arms"] = arms
-            for key in ("force_length", "force_velocity", "thick_filament_compression", "passive_stretch",
-                        "contractile_force"):
+            for key in [f for term in self._force_terms(name) for f in term.factors] + [schema.fascicle_force]:
                 parts[f"{name}.{key}"] = out[key]
         parts["velocity products"] = velocity_products
         return parts
@@ -612,18 +617,22 @@ class EndpointImpedance:
         for name in self.model.muscles:
             arms, d_arms = derivatives[f"{name}.arms"]
             arms = arms.reshape(-1, 1)
-            scale = values[f"{name}.activation"] * values[f"{name}.max_isometric_force"]
-            fl, d_fl = derivatives[f"{name}.force_length"]
-            fv, d_fv = derivatives[f"{name}.force_velocity"]
-            force = derivatives[f"{name}.contractile_force"][0][0]
+            force = derivatives[f"{name}.{self.model.muscle_schema(name).fascicle_force}"][0][0]
             parts[f"{name}: geometry"] = d_arms * force
-            parts[f"{name}: force_length"] = arms @ (scale * fv[0] * d_fl)
-            parts[f"{name}: force_velocity"] = arms @ (scale * fl[0] * d_fv)
-            parts[f"{name}: thick_filament_compression"] = arms @ derivatives[f"{name}.thick_filament_compression"][1]
-            parts[f"{name}: passive_stretch"] = arms @ derivatives[f"{name}.passive_stretch"][1]
+            for term in self._force_terms(name):
+                # Product rule: each factor's change times the term's other factors and parameters.
+                scale = math.prod(values[f"{name}.{quantity}"] for quantity in term.parameters)
+                for factor in term.factors:
+                    others = math.prod(derivatives[f"{name}.{f}"][0][0] for f in term.factors if f != factor)
+                    change = derivatives[f"{name}.{factor}"][1]
+                    parts[f"{name}: {factor}"] = arms @ (scale * others * change)
         _, jacobian = self.kinematics(base)
         inverse = np.linalg.inv(jacobian)
         return {k: -inverse.T @ v @ inverse for k, v in parts.items()}
+
+    def _force_terms(self, name: str):
+        """The additive terms of muscle ``name``'s fascicle force, as its muscle model declares them."""
+        return muscle_model(self.model.muscle_models[name]).force_terms(self.model.muscles[name])
 
     def stiffness_attribution(self, x0: np.ndarray) -> dict[str, np.ndarray]:
         """The Jacobian stiffness (N/m) split by source; the parts sum to ``stiffness_jacobian``."""

@@ -46,9 +46,9 @@ def induced_accelerations(model: CompiledModel, x, r=None, parameters=None) -> I
     total_force = model.forcing(x, r, parameters)
     muscle_forces, unit = {}, {}
     for name in model.muscles:
-        out = model.muscle(name, x, r, parameters)
-        arms = np.array([out.get(f"moment_arm.{joint}", 0.0) for joint in model.coordinates])
-        muscle_forces[name] = arms * out["force"]
+        out, schema = model.muscle(name, x, r, parameters), model.muscle_schema(name)
+        arms = np.array([out[schema.moment_arms[c]] if c in schema.moment_arms else 0.0 for c in model.coordinates])
+        muscle_forces[name] = arms * out[schema.force]
         unit[name] = np.linalg.solve(mass, arms)
     zero_inputs = np.zeros_like(r)
     without_inputs = model.forcing(x, zero_inputs, parameters)

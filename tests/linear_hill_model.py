@@ -17,7 +17,8 @@ import sympy
 
 from nmsgen.errors import ModelError
 from nmsgen.muscle.activation import FiberState, build_activation
-from nmsgen.muscle.model import Context, ForceTerm, MuscleDynamics, Output
+from nmsgen.muscle.model import Context, ForceTerm, MuscleDynamics
+from nmsgen.muscle.outputs import Output
 from nmsgen.muscle.pathways import build_pathway
 from nmsgen.muscle.registry import register
 from nmsgen.spec_muscles import Muscle

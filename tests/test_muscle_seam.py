@@ -11,7 +11,7 @@ import linear_hill_model
 import nmsgen
 from nmsgen.errors import SpecError
 from nmsgen.muscle.activation import ACTIVATION_DYNAMICS
-from nmsgen.muscle.model import OutputSchema
+from nmsgen.muscle.outputs import OutputSchema
 from nmsgen.muscle.pathways import PATHWAYS
 from nmsgen.muscle.registry import DEFAULT_MODEL, muscle_model, registered_models
 from nmsgen.spec_muscles import ACTIVATION_KINDS
@@ -135,3 +135,97 @@ def test_linear_hill_simulation_matches_an_independent_integration():
             expected.append(state.copy())
     assert trajectory.states == pytest.approx(np.array(expected), abs=1e-8)
     assert trajectory.states[-1, 0] > Q0 + 0.1   # the muscle did pull the lever up
+
+
+ARM2 = """
+[model]
+name = "hill_arm"
+gravity = 0.0
+
+[[segments]]
+name = "base"
+fixed = true
+length = 0.1
+
+[[segments]]
+name = "upper"
+length = 0.3
+mass = 1.0
+width = 0.04
+
+[[segments]]
+name = "fore"
+length = 0.3
+mass = 1.0
+width = 0.04
+
+[[joints]]
+name = "shoulder"
+parent = "base"
+child = "upper"
+initial_angle_deg = 60
+
+[[joints]]
+name = "elbow"
+parent = "upper"
+child = "fore"
+initial_angle_deg = 80
+
+[[points]]
+name = "hand"
+segment = "fore"
+position = "distal"
+"""
+ARMS2 = {"shoulder_flexor": ("upper", "shoulder", 0.02), "shoulder_extensor": ("upper", "shoulder", -0.02),
+         "elbow_flexor": ("fore", "elbow", 0.015), "elbow_extensor": ("fore", "elbow", -0.015)}
+for _name, (_insertion, _joint, _arm) in ARMS2.items():
+    ARM2 += f"""
+[[muscles]]
+name = "{_name}"
+model = "linear_hill"
+origin = "{'base' if _joint == 'shoulder' else 'upper'}"
+insertion = "{_insertion}"
+max_isometric_force = 200.0
+optimal_fascicle_length = 0.05
+max_fascicle_length = 0.065
+initial_fascicle_length = 0.9
+moment_arms = {{ {_joint} = {_arm} }}
+activation = 0.3
+"""
+
+
+def test_a_generated_module_records_a_model_other_than_the_default():
+    from nmsgen.codegen import generate_module
+
+    symbolic = nmsgen.derive(nmsgen.parse_spec(ARM2, "hill_arm.toml"))
+    source = generate_module(symbolic)
+    assert "MUSCLE_MODELS = {'shoulder_flexor': 'linear_hill'," in source
+    compiled = symbolic.compile()
+    assert set(compiled.muscle_models.values()) == {"linear_hill"}
+    bundled = nmsgen.derive(nmsgen.parse_spec(LEVER + "activation = 0.5\n", "lever.toml"))
+    assert "MUSCLE_MODELS" not in generate_module(bundled)   # the default model is not written
+    assert bundled.compile().muscle_models == {"m": "brown_scott_loeb"}
+
+
+def test_impedance_attributes_a_linear_hill_stiffness_to_its_declared_force_length_term():
+    from nmsgen.impedance import EndpointImpedance
+
+    model = nmsgen.derive(nmsgen.parse_spec(ARM2, "hill_arm.toml")).compile()
+    probe = EndpointImpedance(model, "hand", model.parameter_vector())
+    x0 = np.array(model.initial_state)
+    parts = probe.stiffness_attribution(x0)
+    total = probe.stiffness_jacobian(x0)
+    assert sum(parts.values()) == pytest.approx(total, rel=1e-9, abs=1e-9)
+    # Closed form: at L = 0.9 < 1, dFL/dL = 1/w and dL/dq = −r/L0, so each muscle adds
+    # r² a F0 / (w L0) to its joint's stiffness; the point stiffness is J⁻ᵀ K_q J⁻¹.
+    joint = np.zeros((2, 2))
+    for _, (_, name, arm) in ARMS2.items():
+        k = ("shoulder", "elbow").index(name)
+        joint[k, k] += arm**2 * 0.3 * 200.0 / (linear_hill_model.WIDTH * 0.05)
+    inverse = np.linalg.inv(model.point("hand", x0)[2])
+    expected = inverse.T @ joint @ inverse
+    force_length = sum(v for k, v in parts.items() if k.endswith(": force_length"))
+    assert force_length == pytest.approx(expected, rel=1e-12)
+    assert total == pytest.approx(expected, rel=1e-12)
+    assert {k.split(": ")[1] for k in parts if ": " in k} == {"geometry", "force_length", "force_velocity",
+                                                             "passive_force"}

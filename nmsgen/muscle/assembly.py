@@ -14,7 +14,8 @@ from dataclasses import dataclass
 import sympy
 
 from ..spec_muscles import Muscle
-from .model import Context, InitialStateError, OutputSchema
+from .model import Context, InitialStateError
+from .outputs import OutputSchema
 from .registry import muscle_model
 
 __all__ = ["Context", "InitialStateError", "MusculotendonModel", "build"]

@@ -23,7 +23,8 @@ from ..parameters import key_letter
 from ..spec_muscles import Muscle
 from . import components
 from .activation import FiberState, build_activation
-from .model import Context, ForceTerm, InitialStateError, MuscleDynamics, Output
+from .model import Context, ForceTerm, InitialStateError, MuscleDynamics
+from .outputs import Output
 from .parameter_sets import FIBER_SETS, GENERIC_KEYS
 from .pathways import build_pathway
 from .registry import register

@@ -32,7 +32,7 @@ import numpy as np
 from ..compiled import CompiledModel
 from ..impedance import EndpointImpedance, directions, ellipse
 from ..models import bundled_spec
-from ..muscle import components
+from ..muscle.registry import muscle_model
 from ..simulate import simulate_batch
 from ..spec import load_spec, with_muscle_properties
 from ..symbolic_model import derive
@@ -139,9 +139,10 @@ def _static_torques(model: CompiledModel, x: np.ndarray, activations: dict[str, 
     parameters = model.parameter_vector({**base, **{f"{m}.activation": a for m, a in activations.items()}})
     torque = np.zeros(model.n_coordinates)
     for muscle in FLEXORS + EXTENSORS:
-        out = model.muscle(muscle, x, parameters=parameters)
+        out, schema = model.muscle(muscle, x, parameters=parameters), model.muscle_schema(muscle)
         for j, joint in enumerate(model.coordinates):
-            torque[j] += out.get(f"moment_arm.{joint}", 0.0) * out["contractile_force"]
+            if joint in schema.moment_arms:
+                torque[j] += out[schema.moment_arms[joint]] * out[schema.fascicle_force]
     return torque
 
 
@@ -172,17 +173,17 @@ def solve_patterns(variant: Variant) -> None:
 
 def _tendon_path_lengths(model: CompiledModel, activations: dict[str, float]) -> dict[str, float]:
     """Path lengths at the initial posture putting each fascicle at 0.9 L0 in equilibrium with its
-    tendon under ``activations``: tendon length from the inverse series-elastic curve."""
+    tendon under ``activations``: tendon length from the muscle model (Brown–Scott–Loeb: the
+    inverse series-elastic curve)."""
     x0 = np.array(model.initial_state)
     parameters = model.parameter_vector({f"{m}.activation": a for m, a in activations.items()})
     values = dict(zip(model.parameters, parameters))
     lengths = {}
     for muscle in FLEXORS + EXTENSORS:
-        out = model.muscle(muscle, x0, parameters=parameters)
-        force = out["contractile_force"] / values[f"{muscle}.max_isometric_force"]
-        generic = {k: values[f"{muscle}.{k}"] for k in ("cT", "kT", "LrT")}
-        tendon = float(components.series_elastic_length(force, generic)) * values[f"{muscle}.tendon_length"]
-        lengths[f"{muscle}.path_length"] = out["fascicle_length"] + tendon
+        out, schema = model.muscle(muscle, x0, parameters=parameters), model.muscle_schema(muscle)
+        own = {name.rpartition(".")[2]: value for name, value in values.items() if name.rpartition(".")[0] == muscle}
+        tendon = muscle_model(model.muscle_models[muscle]).tendon_length(out[schema.fascicle_force], own)
+        lengths[f"{muscle}.path_length"] = out[schema.fascicle_length] + tendon
     return lengths
 
 
