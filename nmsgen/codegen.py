@@ -218,7 +218,7 @@ def generate_module(model: SymbolicModel) -> str:
     )
 
 
-def _muscle_models(muscles) -> str:
+def _muscle_models(muscles: list) -> str:
     """The ``MUSCLE_MODELS`` line of the muscles whose model is not the default (none: no line)."""
     models = {m.name: m.model for m in muscles if m.model != DEFAULT_MODEL}
     if not models:

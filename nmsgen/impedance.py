@@ -632,7 +632,7 @@ class EndpointImpedance:
 
     def _force_terms(self, name: str):
         """The additive terms of muscle ``name``'s fascicle force, as its muscle model declares them."""
-        return muscle_model(self.model.muscle_models[name]).force_terms(self.model.muscles[name])
+        return muscle_model(self.model.muscle_models[name]).force_terms()
 
     def stiffness_attribution(self, x0: np.ndarray) -> dict[str, np.ndarray]:
         """The Jacobian stiffness (N/m) split by source; the parts sum to ``stiffness_jacobian``."""

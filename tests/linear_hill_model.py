@@ -11,7 +11,7 @@ fascicle's normalised length L = ℓ/L0 and velocity V = ℓ̇/L0 (L0/s, lengthe
 """
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from typing import Mapping
 
 import sympy
 
@@ -67,7 +67,7 @@ class LinearHill:
                               fascicle_length_state=None, states=activation.states, rates=activation.rates,
                               initial=activation.initial, inputs=activation.inputs, outputs=outputs)
 
-    def force_terms(self, muscle_outputs: Sequence[str]) -> tuple[ForceTerm, ...]:
+    def force_terms(self) -> tuple[ForceTerm, ...]:
         return (ForceTerm(("activation", "max_isometric_force"), ("force_length", "force_velocity")),
                 ForceTerm((), ("passive_force",)))
 

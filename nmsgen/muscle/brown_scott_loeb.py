@@ -15,7 +15,7 @@ switched on, off or (force-length) frozen at its initial value as the spec says.
 """
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from typing import Mapping
 
 import sympy
 
@@ -199,7 +199,7 @@ class BrownScottLoeb:
                               fascicle_length_state=fascicle_state, states=states, rates=rates,
                               initial=initial_values, inputs=tuple(inputs), outputs=tuple(outputs))
 
-    def force_terms(self, muscle_outputs: Sequence[str]) -> tuple[ForceTerm, ...]:
+    def force_terms(self) -> tuple[ForceTerm, ...]:
         """a F0 FL FV + compression + stretch (one fiber population; the clip at 0 not active)."""
         return (ForceTerm(("activation", "max_isometric_force"), ("force_length", "force_velocity")),
                 ForceTerm((), ("thick_filament_compression",)), ForceTerm((), ("passive_stretch",)))

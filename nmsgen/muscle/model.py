@@ -15,7 +15,7 @@ model is one module defining it and one call of :func:`nmsgen.muscle.registry.re
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Mapping, Protocol, Sequence
+from typing import Mapping, Protocol
 
 import sympy
 
@@ -84,14 +84,14 @@ class MuscleDynamics:
 
 class MuscleModel(Protocol):
     """A musculotendon model: builds a muscle's dynamics and declares how its fascicle force
-    decomposes (``force_terms``, for attribution) and how its tendon stretches."""
+    decomposes (``force_terms``, for impedance attribution) and how its tendon stretches."""
 
     name: str
 
     def build(self, muscle: Muscle, context: Context) -> MuscleDynamics: ...
 
-    def force_terms(self, muscle_outputs: Sequence[str]) -> tuple[ForceTerm, ...]:
-        """The additive terms of the fascicle force, given the muscle's output names."""
+    def force_terms(self) -> tuple[ForceTerm, ...]:
+        """The additive terms of the fascicle force of a muscle with one fiber population."""
         ...
 
     def tendon_length(self, force: float, parameters: Mapping[str, float]) -> float:

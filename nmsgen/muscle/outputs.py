@@ -34,14 +34,17 @@ class Output:
 
 
 def moment_arm_output(coordinate: str) -> Output:
+    """The moment-arm output of a crossed coordinate (m)."""
     return Output(f"{_MOMENT_ARM}.{coordinate}", "m", f"moment arm about {coordinate} (r = −∂L/∂q)")
 
 
 def torque_output(coordinate: str) -> Output:
+    """The torque output of a crossed coordinate (N m)."""
     return Output(f"{_TORQUE}.{coordinate}", "N m", f"generalized force r F at {coordinate}")
 
 
-SHARED_OUTPUTS = {
+#: The outputs every muscle has (the tendon force only with a compliant tendon), by name.
+SHARED_OUTPUTS: Mapping[str, Output] = MappingProxyType({
     FASCICLE_FORCE: Output(FASCICLE_FORCE, "N", "fascicle (contractile element) force"),
     TENDON_FORCE: Output(TENDON_FORCE, "N", "tendon force (compliant tendon only)"),
     PATH_LENGTH: Output(PATH_LENGTH, "m", "path length L, origin to insertion"),
@@ -49,7 +52,7 @@ SHARED_OUTPUTS = {
     FASCICLE_LENGTH: Output(FASCICLE_LENGTH, "m", "fascicle length"),
     FASCICLE_VELOCITY: Output(FASCICLE_VELOCITY, "m/s", "fascicle velocity (shortening negative)"),
     FORCE: Output(FORCE, "N", "tension on the skeleton (the tendon's)"),
-}
+})
 
 
 @dataclass(frozen=True)
