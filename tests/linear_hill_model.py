@@ -21,7 +21,7 @@ from nmsgen.muscle.model import Context, ForceTerm, MuscleDynamics
 from nmsgen.muscle.outputs import Output
 from nmsgen.muscle.pathways import build_pathway
 from nmsgen.muscle.registry import register
-from nmsgen.spec_muscles import Muscle
+from nmsgen.spec import Muscle
 
 VMAX = 8.0      # L0/s
 WIDTH = 0.6     # L0

@@ -14,7 +14,6 @@ from nmsgen.muscle.activation import ACTIVATION_DYNAMICS
 from nmsgen.muscle.outputs import OutputSchema
 from nmsgen.muscle.pathways import PATHWAYS
 from nmsgen.muscle.registry import DEFAULT_MODEL, muscle_model, registered_models
-from nmsgen.spec_muscles import ACTIVATION_KINDS
 
 LEVER = """
 [model]
@@ -69,7 +68,7 @@ def hill_force(q: float, u: float) -> dict[str, float]:
 
 def test_registries_list_every_kind():
     assert set(PATHWAYS) == {"constant", "polynomial", "path", "prescribed"}
-    assert set(ACTIVATION_DYNAMICS) == set(ACTIVATION_KINDS)
+    assert set(ACTIVATION_DYNAMICS) == {"constant", "input", "first_order", "virtual_muscle"}
     assert registered_models()[0] == DEFAULT_MODEL == "brown_scott_loeb"
     assert "linear_hill" in registered_models()
     assert muscle_model("linear_hill") is not muscle_model("brown_scott_loeb")

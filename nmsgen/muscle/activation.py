@@ -18,7 +18,7 @@ Kinds (the spec's ``activation``):
 
 Each function returns the activation expression and the states it adds, as SymPy expressions;
 :data:`ACTIVATION_DYNAMICS` registers one builder per kind (adding a kind = one function and one
-entry there, and its name in :data:`nmsgen.spec_muscles.ACTIVATION_KINDS`).
+entry there, and its name in the spec validation's ``ACTIVATION_KINDS``).
 """
 from __future__ import annotations
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import sympy
 
-from ..spec_muscles import Muscle
+from ..spec import Muscle
 from .model import Context, InitialStateError
 from .outputs import OutputSchema
 from .registry import muscle_model

@@ -20,7 +20,7 @@ from typing import Mapping
 import sympy
 
 from ..parameters import key_letter
-from ..spec_muscles import Muscle
+from ..spec import Muscle
 from . import components
 from .activation import FiberState, build_activation
 from .model import Context, ForceTerm, InitialStateError, MuscleDynamics

@@ -20,7 +20,7 @@ from typing import Mapping, Protocol
 import sympy
 
 from ..errors import NmsgenError
-from ..spec_muscles import Muscle
+from ..spec import Muscle
 from .outputs import Output
 from .pathways import Pathway
 

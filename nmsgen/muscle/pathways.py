@@ -3,7 +3,7 @@
 A pathway gives the path length L (m) between origin and insertion, its rate L̇ (m/s) and the
 moment arms r = −∂L/∂q (m; the tension F pulls the joint angles towards r's sign: generalized
 force r F), plus any states and inputs it adds. Registered kinds (:data:`PATHWAYS`, chosen by the
-spec's geometry, :attr:`nmsgen.spec_muscles.Muscle.geometry`):
+spec's geometry, :attr:`nmsgen.spec.Muscle.geometry`):
 
 * ``constant`` — ``L = L_ref − Σ r_j (q_j − q_j0)`` with constant moment arms r_j;
 * ``polynomial`` — ``r_j(q) = Σ_k c_k q^k``, so ``L = L_ref − Σ_k c_k (q^{k+1} − q0^{k+1})/(k+1)``;
@@ -21,7 +21,7 @@ from typing import Callable, Mapping, Protocol
 
 import sympy
 
-from ..spec_muscles import Muscle
+from ..spec import Muscle
 
 
 class PathContext(Protocol):
