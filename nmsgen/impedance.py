@@ -452,8 +452,8 @@ class EndpointImpedance:
         weightless[model.parameters.index("gravity")] = 0.0
         acting = np.abs(forces - model.forcing(base, self.inputs, weightless))
         for name in model.muscles:
-            out, torques = model.muscle(name, base, self.inputs, self.parameters), model.muscle_schema(name).torques
-            acting += np.abs([out[torques[c]] if c in torques else 0.0 for c in model.coordinates])
+            out, schema = model.muscle(name, base, self.inputs, self.parameters), model.muscle_schema(name)
+            acting += np.abs(schema.torque_values(out, model.coordinates))
         largest = float(np.abs(forces).max())
         relative = largest / float(acting.max()) if acting.max() > 0 else (math.inf if largest > 0 else 0.0)
         accelerations = model.forward_dynamics(base, self.inputs, self.parameters)[n:2 * n]
@@ -566,8 +566,7 @@ class EndpointImpedance:
                 raise ModelError(f"muscle '{name}': attribution needs one fiber population with constant activation")
             schema = model.muscle_schema(name)
             out = dict(zip(outputs, model.functions[f"muscle_{name}"](x, zero, *extra)))
-            arms = ca.vertcat(*[out[schema.moment_arms[c]] if c in schema.moment_arms else 0
-                                for c in model.coordinates])
+            arms = ca.vertcat(*schema.moment_arm_values(out, model.coordinates, zero=0))
             velocity_products -= arms * out[schema.force]
             parts[f"{name}.arms"] = arms
             for key in [f for term in self._force_terms(name) for f in term.factors] + [schema.fascicle_force]:

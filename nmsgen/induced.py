@@ -47,7 +47,7 @@ def induced_accelerations(model: CompiledModel, x, r=None, parameters=None) -> I
     muscle_forces, unit = {}, {}
     for name in model.muscles:
         out, schema = model.muscle(name, x, r, parameters), model.muscle_schema(name)
-        arms = np.array([out[schema.moment_arms[c]] if c in schema.moment_arms else 0.0 for c in model.coordinates])
+        arms = np.array(schema.moment_arm_values(out, model.coordinates))
         muscle_forces[name] = arms * out[schema.force]
         unit[name] = np.linalg.solve(mass, arms)
     zero_inputs = np.zeros_like(r)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 FASCICLE_FORCE = "contractile_force"
 TENDON_FORCE = "tendon_force"
@@ -79,6 +79,14 @@ class OutputSchema:
     @property
     def names(self) -> tuple[str, ...]:
         return tuple(o.name for o in self.outputs)
+
+    def moment_arm_values(self, values: Mapping[str, Any], coordinates: Sequence[str], zero: Any = 0.0) -> list:
+        """Each coordinate's moment arm (m) from ``values`` (outputs by name), ``zero`` where not crossed."""
+        return [values[self.moment_arms[c]] if c in self.moment_arms else zero for c in coordinates]
+
+    def torque_values(self, values: Mapping[str, Any], coordinates: Sequence[str], zero: Any = 0.0) -> list:
+        """Each coordinate's torque r F (N m) from ``values``, ``zero`` where not crossed."""
+        return [values[self.torques[c]] if c in self.torques else zero for c in coordinates]
 
     @classmethod
     def of(cls, model_outputs: Sequence[Output], compliant: bool, crossed: Sequence[str]) -> "OutputSchema":
