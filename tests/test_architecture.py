@@ -20,7 +20,8 @@ PACKAGE_ROOT = Path(__file__).resolve().parent.parent / "nmsgen"
 #: facade, ``nmsgen/__init__.py``) matches only exactly and comes last: no module imports it.
 STAGES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("helpers", ("nmsgen.errors", "nmsgen.conventions", "nmsgen.parameters", "nmsgen.version",
-                 "nmsgen.models", "nmsgen.output_files", "nmsgen.muscle.parameter_sets")),
+                 "nmsgen.models", "nmsgen.output_files", "nmsgen.muscle.parameter_sets",
+                 "nmsgen.muscle.registry")),  # the registry imports nothing of nmsgen (models load by name)
     ("spec", ("nmsgen.spec",)),
     ("symbolic", ("nmsgen.symbolic", "nmsgen.muscle")),
     ("codegen", ("nmsgen.codegen",)),

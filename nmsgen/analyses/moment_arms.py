@@ -39,7 +39,8 @@ def sweep(model: CompiledModel, muscle: str, coordinate: str, points: int = 61) 
     start = np.array(model.initial_state)
     low, high = model.joint_ranges[index] or (start[index] - math.pi / 2, start[index] + math.pi / 2)
     angles = np.linspace(low, high, points)
-    crossed = [c for c in model.coordinates if f"moment_arm.{c}" in model.muscles[muscle]]
+    schema = model.muscle_schema(muscle)
+    crossed = [c for c in model.coordinates if c in schema.moment_arms]
     if not crossed:
         raise ModelError(f"muscle '{muscle}' crosses no joint")
     arms = {c: np.empty(points) for c in crossed}
@@ -48,7 +49,7 @@ def sweep(model: CompiledModel, muscle: str, coordinate: str, points: int = 61) 
         state[index] = angle
         out = model.muscle(muscle, state)
         for c in crossed:
-            arms[c][k] = out[f"moment_arm.{c}"]
+            arms[c][k] = out[schema.moment_arms[c]]
     return Sweep(muscle, coordinate, angles, arms)
 
 

@@ -40,9 +40,10 @@ def static_muscle_torques(model: CompiledModel, state: np.ndarray, muscles: Sequ
     parameters = model.parameter_vector({f"{m}.activation": a for m, a in activations.items()})
     torque = np.zeros(model.n_coordinates)
     for muscle in muscles:
-        out = model.muscle(muscle, state, parameters=parameters)
+        out, schema = model.muscle(muscle, state, parameters=parameters), model.muscle_schema(muscle)
         for j, joint in enumerate(model.coordinates):
-            torque[j] += out.get(f"moment_arm.{joint}", 0.0) * out["contractile_force"]
+            if joint in schema.moment_arms:
+                torque[j] += out[schema.moment_arms[joint]] * out[schema.fascicle_force]
     return torque
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Any, Callable
 
 from ..muscle.parameter_sets import DEFAULT_SET, FIBER_SETS
+from ..muscle.registry import DEFAULT_MODEL, registered_models
 from ..parameters import check_relations
 from .checks import Checker
 from .records import Activation, FiberPopulation, Muscle, ViaPoint
@@ -39,7 +40,7 @@ _MUSCLE_KEYS = {
     "origin", "insertion", "max_isometric_force", "optimal_fascicle_length", "max_fascicle_length",
     "properties", "force_length", "force_velocity", "passive", "passive_viscosity", "tendon", "tendon_length",
     "junction_mass", "initial_fascicle_length", "path_length", "moment_arms", "moment_arm_polynomials", "path",
-    "prescribed", "activation", "parameter_set", "overrides", "fibers", "source",
+    "prescribed", "activation", "parameter_set", "overrides", "fibers", "source", "model",
 }
 
 
@@ -209,8 +210,16 @@ def validate_muscle(v: Checker, item: Any, field: str, claim: Callable[[str, str
         passive=switches["passive"], passive_viscosity=switches["passive_viscosity"], tendon=tendon,
         tendon_length=tendon_length, junction_mass=junction_mass, initial_fascicle_length=initial_length,
         path_length=path_length, moment_arms=moment_arms, polynomials=polynomials, path=path, prescribed=prescribed,
-        fibers=fibers, source=v.string(entry.get("source", ""), f"{field}.source"),
+        fibers=fibers, source=v.string(entry.get("source", ""), f"{field}.source"), model=_model(v, entry, field),
     )
+
+
+def _model(v: Checker, entry: dict, field: str) -> str:
+    """The muscle model's name, one of the registered models."""
+    model = v.string(entry.get("model", DEFAULT_MODEL), f"{field}.model")
+    if model not in registered_models():
+        raise v.fail(f"{field}.model", f"unknown muscle model '{model}'; registered: {', '.join(registered_models())}")
+    return model
 
 
 def _overrides(v: Checker, value: Any, field: str) -> tuple[tuple[str, float], ...]:

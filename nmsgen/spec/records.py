@@ -8,6 +8,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
+from ..muscle.registry import DEFAULT_MODEL
+
 
 @dataclass(frozen=True, kw_only=True)
 class Position:
@@ -181,6 +183,7 @@ class Muscle:
     prescribed: bool
     fibers: tuple[FiberPopulation, ...]
     source: str
+    model: str = DEFAULT_MODEL       # the muscle model (nmsgen.muscle.registry)
 
     @property
     def geometry(self) -> str:

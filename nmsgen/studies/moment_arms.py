@@ -82,8 +82,9 @@ def _muscle_axes(model: CompiledModel) -> tuple[MuscleAxes, ...]:
     rows = []
     for muscle in model.muscles:
         shares = dominant_axes(model, muscle)
-        out = model.muscle(muscle, model.initial_state)
-        rows.append(MuscleAxes(muscle, {c: out[f"moment_arm.{c}"] for c in model.coordinates}, shares))
+        out, schema = model.muscle(muscle, model.initial_state), model.muscle_schema(muscle)
+        arms = dict(zip(model.coordinates, schema.moment_arm_values(out, model.coordinates)))
+        rows.append(MuscleAxes(muscle, arms, shares))
     return tuple(rows)
 
 
