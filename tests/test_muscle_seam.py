@@ -91,7 +91,7 @@ def test_the_schema_declares_the_outputs_and_the_compiled_names_follow_it():
     assert units["force"] == "N" and units["moment_arm.pivot"] == "m" and units["torque.pivot"] == "N m"
     assert units["passive_stretch"] == "N" and units["force_length"] == ""
     assert dict(schema.moment_arms) == {"pivot": "moment_arm.pivot"} and schema.tendon_force is None
-    compiled = symbolic.compile()
+    compiled = nmsgen.compile_model(symbolic)
     read = OutputSchema.from_names(compiled.muscles["m"], compiled.coordinates)
     assert read.names == schema.names and read.moment_arms == schema.moment_arms
     assert read.components == schema.components
@@ -100,7 +100,7 @@ def test_the_schema_declares_the_outputs_and_the_compiled_names_follow_it():
 
 
 def test_linear_hill_forces_match_the_closed_form_at_random_states():
-    model = nmsgen.derive(nmsgen.parse_spec(HILL, "lever.toml")).compile()
+    model = nmsgen.build(nmsgen.parse_spec(HILL, "lever.toml"))
     assert model.muscles["m"] == ("activation", "force_length", "force_velocity", "passive_force",
                                   "contractile_force", "path_length", "path_velocity", "fascicle_length",
                                   "fascicle_velocity", "force", "moment_arm.pivot", "torque.pivot")
@@ -116,8 +116,8 @@ def test_linear_hill_forces_match_the_closed_form_at_random_states():
 
 
 def test_linear_hill_simulation_matches_an_independent_integration():
-    model = nmsgen.derive(nmsgen.parse_spec(HILL, "lever.toml")).compile()
-    trajectory = model.simulate(0.2, 0.05)
+    model = nmsgen.build(nmsgen.parse_spec(HILL, "lever.toml"))
+    trajectory = nmsgen.simulate(model, 0.2, 0.05)
 
     def rate(state: np.ndarray) -> np.ndarray:
         return np.array([state[1], ARM * hill_force(state[0], state[1])["force"] / INERTIA])
@@ -199,17 +199,17 @@ def test_a_generated_module_records_a_model_other_than_the_default():
     symbolic = nmsgen.derive(nmsgen.parse_spec(ARM2, "hill_arm.toml"))
     source = generate_module(symbolic)
     assert "MUSCLE_MODELS = {'shoulder_flexor': 'linear_hill'," in source
-    compiled = symbolic.compile()
+    compiled = nmsgen.compile_model(symbolic)
     assert set(compiled.muscle_models.values()) == {"linear_hill"}
     bundled = nmsgen.derive(nmsgen.parse_spec(LEVER + "activation = 0.5\n", "lever.toml"))
     assert "MUSCLE_MODELS" not in generate_module(bundled)   # the default model is not written
-    assert bundled.compile().muscle_models == {"m": "brown_scott_loeb"}
+    assert nmsgen.compile_model(bundled).muscle_models == {"m": "brown_scott_loeb"}
 
 
 def test_impedance_attributes_a_linear_hill_stiffness_to_its_declared_force_length_term():
     from nmsgen.impedance import EndpointImpedance
 
-    model = nmsgen.derive(nmsgen.parse_spec(ARM2, "hill_arm.toml")).compile()
+    model = nmsgen.build(nmsgen.parse_spec(ARM2, "hill_arm.toml"))
     probe = EndpointImpedance(model, "hand", model.parameter_vector())
     x0 = np.array(model.initial_state)
     parts = probe.stiffness_attribution(x0)
