@@ -11,7 +11,7 @@ MODELS := $(wildcard nmsgen/models/*.toml)
 # KaTeX (pinned in tests/katex/package-lock.json), the math parser tests/test_latex.py checks LaTeX with.
 KATEX := tests/katex/node_modules/katex/package.json
 
-.PHONY: demo reproduce test crosscheck bench bench-quick no-stray-logs wheel-check generate katex clean
+.PHONY: demo reproduce test lint docs crosscheck bench bench-quick no-stray-logs wheel-check generate katex clean
 
 $(INSTALLED): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -50,6 +50,10 @@ reproduce: $(INSTALLED)
 ## test: the fast test suite (pytest; cross-engine checks excluded)
 test: $(INSTALLED) $(KATEX)
 	$(BIN)/python -m pytest
+
+## lint: ruff over nmsgen/ and tests/ (rules in pyproject.toml; generated/ is excluded)
+lint: $(INSTALLED)
+	$(BIN)/ruff check nmsgen tests
 
 ## crosscheck: trajectories against MuJoCo
 crosscheck: $(INSTALLED)

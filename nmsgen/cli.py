@@ -153,8 +153,8 @@ def _inputs(compiled, texts: list[str]) -> dict:
 
 def _simulate(args: argparse.Namespace) -> None:
     from .output_files import check_file_target, write_file
-    from .simulate import simulate, trajectory_warnings
     from .pipeline import build
+    from .simulate import simulate, trajectory_warnings
     from .spec import load_spec
 
     _check_simulate_options(args)

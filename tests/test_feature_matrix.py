@@ -34,10 +34,9 @@ import math
 import types
 from dataclasses import dataclass
 
+import casadi as ca
 import numpy as np
 import pytest
-
-import casadi as ca
 
 import nmsgen
 from nmsgen.cli import main

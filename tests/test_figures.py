@@ -12,10 +12,10 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import same_color
 from matplotlib.container import BarContainer
 
+from nmsgen.analyses.moment_arms import sweep
 from nmsgen.induced import induced_accelerations
 from nmsgen.studies import muscle, preflex, preflex_output
 from nmsgen.studies.induced_figure import induced_figure
-from nmsgen.analyses.moment_arms import sweep
 from nmsgen.studies.moment_arms import sweep_figure
 from nmsgen.studies.zajac_gordon import posture_figure, soleus_results
 

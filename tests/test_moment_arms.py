@@ -4,10 +4,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from nmsgen.analyses.moment_arms import sweep
 from nmsgen.cli import main
 from nmsgen.errors import ModelError
 from nmsgen.models import bundled_spec
-from nmsgen.analyses.moment_arms import sweep
 from nmsgen.studies import moment_arms
 
 from conftest import compiled_bundled

@@ -164,7 +164,10 @@ def test_polynomial_moment_arm_and_its_path_length():
         out = model.muscle("m", state_at(model, angle))
         assert out["moment_arm.pivot"] == pytest.approx(0.01 + 0.004 * angle - 0.002 * angle**2, rel=1e-12)
     q0 = math.radians(20)
-    antiderivative = lambda q: 0.01 * q + 0.002 * q**2 - 0.002 * q**3 / 3
+
+    def antiderivative(q):
+        return 0.01 * q + 0.002 * q**2 - 0.002 * q**3 / 3
+
     out = model.muscle("m", state_at(model, 0.9))
     assert out["path_length"] == pytest.approx(0.9 * 0.05 - (antiderivative(0.9) - antiderivative(q0)), rel=1e-12)
 

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import nmsgen
+
 from conftest import compiled_chain
 
 

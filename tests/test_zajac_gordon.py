@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from nmsgen.symbolic.chapter_forms import three_segment_form, two_segment_form
 from nmsgen.errors import ModelError
 from nmsgen.studies.zajac_gordon import POSTURES_DEG, induced_accelerations, soleus_results
+from nmsgen.symbolic.chapter_forms import three_segment_form, two_segment_form
 
 from conftest import compiled_bundled, symbolic_bundled, symbolic_chain
 

@@ -13,8 +13,21 @@ Conventions (frames, signs, units): :mod:`nmsgen.conventions`.
 from ..errors import SpecError
 from .muscles import PROPERTY_SETS
 from .reading import load_spec, parse_spec
-from .records import (Activation, Coordinate, FiberPopulation, Joint, JointLimit, Muscle, NamedPoint, PointForce,
-                      PointMass, Position, Segment, Spec, ViaPoint)
+from .records import (
+    Activation,
+    Coordinate,
+    FiberPopulation,
+    Joint,
+    JointLimit,
+    Muscle,
+    NamedPoint,
+    PointForce,
+    PointMass,
+    Position,
+    Segment,
+    Spec,
+    ViaPoint,
+)
 from .transforms import KNOCKOUT_SWITCHES, knockout, with_muscle_properties
 
 __all__ = [

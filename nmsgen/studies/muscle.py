@@ -29,8 +29,8 @@ import numpy as np
 
 from ..compiled import CompiledModel
 from ..models import bundled_spec
-from ..simulate import simulate
 from ..pipeline import build
+from ..simulate import simulate
 from .figures import new_figure, save
 
 if TYPE_CHECKING:
@@ -123,7 +123,7 @@ def stretch_with_activation(model: CompiledModel, ergometer: Ergometer) -> Stret
     start = model.tendon_equilibrium(model.initial_state)
     trajectory = simulate(model, B1_DURATION, 0.002, x0=start, inputs=inputs, rtol=1e-9, atol=1e-12)
     compliant, rigid = [], []
-    for k, (t, x) in enumerate(zip(trajectory.time, trajectory.states)):
+    for t, x in zip(trajectory.time, trajectory.states):
         on = 1.0 if t >= ACTIVATION_ON else 0.0
         r = model.input_vector({"compliant.path_velocity": speed, "rigid.path_velocity": speed,
                                 "compliant.activation": on, "rigid.activation": on})

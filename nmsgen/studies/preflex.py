@@ -40,8 +40,8 @@ from ..compiled import CompiledModel
 from ..impedance import EndpointImpedance, directions, ellipse
 from ..models import bundled_spec
 from ..muscle import components
-from ..simulate import simulate_batch
 from ..pipeline import build
+from ..simulate import simulate_batch
 from ..spec import Spec, load_spec, with_muscle_properties
 from .options import Knockout
 

@@ -21,7 +21,7 @@ import numpy as np
 from ..compiled import CompiledModel
 from ..models import bundled_spec
 from ..pipeline import compile_model
-from ..symbolic import SymbolicModel, load
+from ..symbolic import load
 from ..symbolic.chapter_forms import three_segment_form, two_segment_form
 from .figures import new_figure, save
 from .markdown import table

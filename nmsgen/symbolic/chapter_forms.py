@@ -69,7 +69,7 @@ def _chain(model: SymbolicModel, segments: int) -> list:
             f"model '{model.name}' is not a {segments}-segment chain with a fixed base "
             f"(it has {len(joints)} joints and {len(model.bodies)} moving bodies)"
         )
-    for joint, body in zip(joints, model.bodies):
+    for body in model.bodies:
         arm = body.com.vectors[-1]
         if arm.y != 0:
             raise ModelError(f"segment '{body.name}': the chapter's form needs the centre of mass on the segment axis")

@@ -15,8 +15,8 @@ import time
 def main(links: int, directory: str) -> None:
     start = time.perf_counter()
     import sympy
-    from sympy.physics import mechanics as me
     from pydy.codegen.ode_function_generators import generate_ode_function
+    from sympy.physics import mechanics as me
 
     q = me.dynamicsymbols(f"q0:{links}")
     u = me.dynamicsymbols(f"u0:{links}")
