@@ -4,6 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 INSTALLED := $(VENV)/.installed
 BENCH_INSTALLED := $(VENV)/.bench-installed
+DOCS_INSTALLED := $(VENV)/.docs-installed
 # OpenSim 4.6 bundles CasADi 3.7, which cannot share a process with casadi 3.8: its own venv.
 OPENSIM_VENV := .venv-opensim
 OPENSIM_INSTALLED := $(OPENSIM_VENV)/.installed
@@ -30,6 +31,10 @@ $(BENCH_INSTALLED): $(INSTALLED)
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
 	touch $@
 
+$(DOCS_INSTALLED): $(INSTALLED)
+	$(BIN)/python -m pip install --quiet -e '.[test,docs]'
+	touch $@
+
 $(OPENSIM_INSTALLED):
 	test -x $(OPENSIM_VENV)/bin/python || $(PYTHON) -m venv $(OPENSIM_VENV)
 	$(OPENSIM_VENV)/bin/python -m pip install --quiet --upgrade pip
@@ -54,6 +59,16 @@ test: $(INSTALLED) $(KATEX)
 ## lint: ruff over nmsgen/ and tests/ (rules in pyproject.toml; generated/ is excluded)
 lint: $(INSTALLED)
 	$(BIN)/ruff check nmsgen tests
+
+## docs: the HTML API reference from the docstrings (pdoc) into out/docs; any warning fails it
+## (-W error; the duplicate-module notice is expected, every module is named so that modules
+## outside a package's __all__ are documented too), and so does a cross-reference that does not link
+DOC_MODULES = $(sort $(patsubst %/__init__,%,$(basename $(shell find nmsgen -name '*.py' ! -name '__main__.py'))))
+docs: $(DOCS_INSTALLED)
+	rm -rf out/docs
+	$(BIN)/python -W error -W 'ignore:The module specification' -m pdoc --docformat restructuredtext \
+		-o out/docs $(subst /,.,$(DOC_MODULES))
+	$(BIN)/python tests/check_doc_references.py nmsgen out/docs
 
 ## crosscheck: trajectories against MuJoCo
 crosscheck: $(INSTALLED)

@@ -1,7 +1,7 @@
 """Optional stage 4b: a compiled model's CasADi functions as C, built with the system compiler.
 
 The C source comes from CasADi's code generator and is compiled into a shared library; the
-result is the same :class:`CompiledModel` with each function replaced by a ``casadi.external``
+result is the same :class:`nmsgen.compiled.CompiledModel` with each function replaced by a ``casadi.external``
 loaded from the library. Without a C compiler this raises :class:`~nmsgen.errors.ToolchainError`.
 POSIX only (``fcntl`` locks, ``O_NOFOLLOW``).
 

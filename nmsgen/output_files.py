@@ -114,7 +114,7 @@ def check_file_target(path: str | Path, option: str, force: bool = False, data: 
 
 def write_file(path: str | Path, data: bytes | str, option: str = "-o", force: bool = False) -> Path:
     """Write ``data`` to ``path`` atomically and record it in the directory's manifest; say on
-    stderr when an older file is replaced. Raises :class:`OutputError` (see :func:`check_file_target`)."""
+    stderr when an older file is replaced. Raises :class:`nmsgen.errors.OutputError` (see :func:`check_file_target`)."""
     data = data.encode("utf-8") if isinstance(data, str) else data
     path = check_file_target(path, option, force, data)
     existed = path.exists()

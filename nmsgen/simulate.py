@@ -96,7 +96,7 @@ def check_request(duration: float, output_step: float, n_states: int, runs: int 
                   rtol: float = 1e-10, atol: float = 1e-10, step: float = 1e-4) -> None:
     """Refuse, before any work, a simulation request whose numbers are not finite and positive,
     whose output would exceed :data:`MAX_OUTPUT_VALUES` values or whose RK4 loop would exceed
-    :data:`MAX_RK4_STEPS` steps, or whose tolerances cannot be met. Raises :class:`ModelError`
+    :data:`MAX_RK4_STEPS` steps, or whose tolerances cannot be met. Raises :class:`nmsgen.errors.ModelError`
     naming the argument."""
     duration = _finite_positive("duration", duration)
     output_step = _finite_positive("output_step", output_step)
@@ -292,7 +292,7 @@ def simulate(model: CompiledModel, duration: float, output_step: float, x0=None,
              method: str = "cvodes", rtol: float = 1e-10, atol: float = 1e-10, step: float = 1e-4,
              c_code: bool = False) -> Trajectory:
     """Simulate from ``x0`` (default: the spec's initial state) for ``duration`` seconds; the
-    options are those of :func:`simulate_batch`."""
+    options are those of :func:`nmsgen.simulate.simulate_batch`."""
     batch = simulate_batch(model, duration, output_step, None if x0 is None else np.atleast_2d(x0),
                            None if inputs is None else [inputs],
                            None if parameters is None else [parameters], method, rtol, atol, step, threads=1,

@@ -1,4 +1,4 @@
-"""Stage 1: read a TOML spec file and validate it into an immutable :class:`Spec`.
+"""Stage 1: read a TOML spec file and validate it into an immutable :class:`nmsgen.spec.Spec`.
 
 - :mod:`~nmsgen.spec.records`: the records (frozen dataclasses, constructed by keyword);
 - :mod:`~nmsgen.spec.reading`: the file to text to TOML (:func:`load_spec`, :func:`parse_spec`);

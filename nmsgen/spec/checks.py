@@ -62,7 +62,7 @@ def _closest(key: str, allowed: set[str]) -> str | None:
 
 
 class Checker:
-    """Checks the values of one parsed TOML document; every check raises a :class:`SpecError`."""
+    """Checks the values of one parsed TOML document; every check raises a :class:`nmsgen.errors.SpecError`."""
 
     def __init__(self, file: str) -> None:
         self.file = file

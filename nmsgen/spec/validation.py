@@ -33,7 +33,7 @@ Claim = Callable[[str, str], None]
 
 
 def validate_spec(data: dict, file: str) -> Spec:
-    """The :class:`Spec` a parsed TOML document describes (``file`` names it in errors), with
+    """The :class:`nmsgen.spec.Spec` a parsed TOML document describes (``file`` names it in errors), with
     no ``source_sha256`` (:func:`nmsgen.spec.parse_spec` sets it)."""
     v = Checker(file)
     v.table(data, "", {"model", "segments"}, {"joints", "point_masses", "points", "forces", "muscles"})

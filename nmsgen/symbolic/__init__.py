@@ -1,7 +1,7 @@
 """Stage 2: the symbolic model of a validated spec — equations of motion as SymPy expressions.
 
 :func:`derive` is the one entry point: it picks a derivation from :data:`DERIVATIONS` by
-:func:`derivation_kind` and checks the result at the spec's initial state.
+:func:`nmsgen.symbolic.derivation_kind` and checks the result at the spec's initial state.
 
 * ``planar`` (:mod:`.planar`): Kane's method term by term (:mod:`.kane`, the readable M and f)
   plus the recursive evaluation program (:mod:`.recursive`) code generation emits;
@@ -37,7 +37,7 @@ def derivation_kind(spec: Spec) -> str:
 
 def derive(spec: Spec) -> SymbolicModel:
     """Derive the equations of motion of ``spec`` by Kane's method (the derivation of
-    :func:`derivation_kind`).
+    :func:`nmsgen.symbolic.derivation_kind`).
 
     The result is checked at the spec's initial state: a singular mass matrix or a non-finite
     derivative raises :class:`~nmsgen.errors.SpecError` naming the likely field."""

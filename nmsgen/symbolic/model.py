@@ -133,7 +133,7 @@ def _finite_in_double(expression: sympy.Expr, values: dict) -> bool:
 
 def check_initial_state(model: SymbolicModel) -> None:
     """Evaluate the muscle forces, M, f and the muscle-state rates at the initial state (in double
-    precision, as the generated code will); raise a :class:`SpecError` naming the likely field
+    precision, as the generated code will); raise a :class:`nmsgen.errors.SpecError` naming the likely field
     when one is not finite or M is singular."""
     spec = model.spec
     values = _initial_values(model)
