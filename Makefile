@@ -4,6 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 INSTALLED := $(VENV)/.installed
 BENCH_INSTALLED := $(VENV)/.bench-installed
+DOCS_INSTALLED := $(VENV)/.docs-installed
 # OpenSim 4.6 bundles CasADi 3.7, which cannot share a process with casadi 3.8: its own venv.
 OPENSIM_VENV := .venv-opensim
 OPENSIM_INSTALLED := $(OPENSIM_VENV)/.installed
@@ -11,7 +12,7 @@ MODELS := $(wildcard nmsgen/models/*.toml)
 # KaTeX (pinned in tests/katex/package-lock.json), the math parser tests/test_latex.py checks LaTeX with.
 KATEX := tests/katex/node_modules/katex/package.json
 
-.PHONY: demo reproduce test crosscheck bench bench-quick no-stray-logs wheel-check generate katex clean
+.PHONY: demo reproduce test lint docs crosscheck bench bench-quick no-stray-logs wheel-check generate katex clean
 
 $(INSTALLED): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -28,6 +29,10 @@ katex: $(KATEX)
 
 $(BENCH_INSTALLED): $(INSTALLED)
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
+	touch $@
+
+$(DOCS_INSTALLED): $(INSTALLED)
+	$(BIN)/python -m pip install --quiet -e '.[test,docs]'
 	touch $@
 
 $(OPENSIM_INSTALLED):
@@ -50,6 +55,20 @@ reproduce: $(INSTALLED)
 ## test: the fast test suite (pytest; cross-engine checks excluded)
 test: $(INSTALLED) $(KATEX)
 	$(BIN)/python -m pytest
+
+## lint: ruff over nmsgen/ and tests/ (rules in pyproject.toml; generated/ is excluded)
+lint: $(INSTALLED)
+	$(BIN)/ruff check nmsgen tests
+
+## docs: the HTML API reference from the docstrings (pdoc) into out/docs; any warning fails it
+## (-W error; the duplicate-module notice is expected, every module is named so that modules
+## outside a package's __all__ are documented too), and so does a cross-reference that does not link
+DOC_MODULES = $(sort $(patsubst %/__init__,%,$(basename $(shell find nmsgen -name '*.py' ! -name '__main__.py'))))
+docs: $(DOCS_INSTALLED)
+	rm -rf out/docs
+	$(BIN)/python -W error -W 'ignore:The module specification' -m pdoc --docformat restructuredtext \
+		-o out/docs $(subst /,.,$(DOC_MODULES))
+	$(BIN)/python tests/check_doc_references.py nmsgen out/docs
 
 ## crosscheck: trajectories against MuJoCo
 crosscheck: $(INSTALLED)

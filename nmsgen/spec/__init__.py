@@ -1,4 +1,4 @@
-"""Stage 1: read a TOML spec file and validate it into an immutable :class:`Spec`.
+"""Stage 1: read a TOML spec file and validate it into an immutable :class:`nmsgen.spec.Spec`.
 
 - :mod:`~nmsgen.spec.records`: the records (frozen dataclasses, constructed by keyword);
 - :mod:`~nmsgen.spec.reading`: the file to text to TOML (:func:`load_spec`, :func:`parse_spec`);
@@ -13,8 +13,21 @@ Conventions (frames, signs, units): :mod:`nmsgen.conventions`.
 from ..errors import SpecError
 from .muscles import PROPERTY_SETS
 from .reading import load_spec, parse_spec
-from .records import (Activation, Coordinate, FiberPopulation, Joint, JointLimit, Muscle, NamedPoint, PointForce,
-                      PointMass, Position, Segment, Spec, ViaPoint)
+from .records import (
+    Activation,
+    Coordinate,
+    FiberPopulation,
+    Joint,
+    JointLimit,
+    Muscle,
+    NamedPoint,
+    PointForce,
+    PointMass,
+    Position,
+    Segment,
+    Spec,
+    ViaPoint,
+)
 from .transforms import KNOCKOUT_SWITCHES, knockout, with_muscle_properties
 
 __all__ = [
