@@ -7,13 +7,14 @@ import math
 import numpy as np
 import pytest
 
-import linear_hill_model
 import nmsgen
 from nmsgen.errors import SpecError
 from nmsgen.muscle.activation import ACTIVATION_DYNAMICS
 from nmsgen.muscle.outputs import OutputSchema
 from nmsgen.muscle.pathways import PATHWAYS
 from nmsgen.muscle.registry import DEFAULT_MODEL, muscle_model, registered_models
+
+import linear_hill_model
 
 LEVER = """
 [model]

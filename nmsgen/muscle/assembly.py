@@ -5,7 +5,7 @@ Each muscle's model (:class:`~.model.MuscleModel`, e.g. :mod:`.brown_scott_loeb`
 pathway, fascicle and tendon forces and states; here they become the force on the skeleton
 (the tendon's if compliant, else the fascicle's), the moment arms r = −∂L/∂q (m) and torques
 r F (N m), the tendon-equilibrium residual, and the outputs under the names of
-:class:`~.model.OutputSchema`.
+:class:`~nmsgen.muscle.outputs.OutputSchema`.
 """
 from __future__ import annotations
 
