@@ -9,7 +9,7 @@ DOCS_INSTALLED := $(VENV)/.docs-installed
 OPENSIM_VENV := .venv-opensim
 OPENSIM_INSTALLED := $(OPENSIM_VENV)/.installed
 MODELS := $(wildcard nmsgen/models/*.toml)
-# KaTeX (pinned in tests/katex/package-lock.json), the math parser tests/test_latex.py checks LaTeX with.
+# KaTeX (pinned in tests/katex/package-lock.json), the math parser tests/symbolic/test_latex.py checks LaTeX with.
 KATEX := tests/katex/node_modules/katex/package.json
 
 .PHONY: demo reproduce test lint docs crosscheck bench bench-quick no-stray-logs wheel-check generate katex clean
@@ -68,7 +68,7 @@ docs: $(DOCS_INSTALLED)
 	rm -rf out/docs
 	$(BIN)/python -W error -W 'ignore:The module specification' -m pdoc --docformat restructuredtext \
 		-o out/docs $(subst /,.,$(DOC_MODULES))
-	$(BIN)/python tests/check_doc_references.py nmsgen out/docs
+	$(BIN)/python tests/support/check_doc_references.py nmsgen out/docs
 
 ## crosscheck: trajectories against MuJoCo
 crosscheck: $(INSTALLED)
@@ -77,7 +77,7 @@ crosscheck: $(INSTALLED)
 ## matrix: the full feature matrix of muscle options (make test runs its pairwise covering set)
 .PHONY: matrix
 matrix: $(INSTALLED)
-	$(BIN)/python -m pytest tests/test_feature_matrix.py -m 'not crosscheck'
+	$(BIN)/python -m pytest tests/matrix/test_feature_matrix.py -m 'not crosscheck'
 
 ## bench: benchmarks side by side with the peers (PyDy, MuJoCo, OpenSim); prints ratios
 bench: $(BENCH_INSTALLED) $(OPENSIM_INSTALLED)

@@ -8,8 +8,8 @@ import pytest
 
 from nmsgen.induced import induced_accelerations
 
+from chapter_equations import chapter_accelerations
 from conftest import compiled_bundled
-from test_zajac_gordon import chapter_accelerations
 
 
 @pytest.fixture(scope="module")

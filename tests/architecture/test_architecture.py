@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-PACKAGE_ROOT = Path(__file__).resolve().parent.parent / "nmsgen"
+PACKAGE_ROOT = Path(__file__).resolve().parents[2] / "nmsgen"
 
 #: The stages in data-flow order; a module may import its own stage and earlier ones only. Keys
 #: are module names or package prefixes (the longest match wins); ``nmsgen`` itself (the public

@@ -137,7 +137,7 @@ def section_instructions(links_list) -> list[dict]:
 
 
 def chain_mjcf(links: int, timestep: float) -> str:
-    sys.path.insert(0, str(ROOT / "tests"))
+    sys.path.insert(0, str(ROOT / "tests" / "support"))
     from mujoco_models import chain_mjcf as build
 
     return build(links, timestep=timestep)

@@ -17,7 +17,7 @@ from nmsgen.models import bundled_names, bundled_spec
 
 from conftest import compiled_bundled, symbolic_bundled
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 GENERATE = "import sys, nmsgen; from nmsgen.codegen import generate_module; sys.stdout.write(generate_module(nmsgen.load(sys.argv[1])))"
 

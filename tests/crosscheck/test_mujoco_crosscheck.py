@@ -98,7 +98,7 @@ def test_spatial_pendulums_match_mujoco(name):
     """3-D double pendulum (hinge + universal joint) and a spherical-joint pendulum with a full
     inertia tensor; MuJoCo composes a body's joints in the order listed, like our body-fixed
     sequences."""
-    from test_spatial import DOUBLE, SPHERICAL
+    from shared_specs import DOUBLE, SPHERICAL
 
     text = {"double": DOUBLE, "spherical": SPHERICAL}[name]
     ours = nmsgen.build(nmsgen.parse_spec(text, f"{name}.toml"))

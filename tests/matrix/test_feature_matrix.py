@@ -1,6 +1,6 @@
 """The feature matrix: every muscle option with every other, on a planar and a spatial skeleton.
 
-Options (tests/feature_specs.py): tendon (none, rigid, compliant) × activation (constant, input,
+Options (tests/support/feature_specs.py): tendon (none, rigid, compliant) × activation (constant, input,
 first-order, Virtual Muscle) × geometry (constant moment arms, polynomial, via-point path,
 prescribed) × fiber populations (1, 2) × property preset (I, II, III, IV, FV-only) × skeleton.
 A frozen force-length (I, FV-only) with a compliant tendon is invalid by design: the validator

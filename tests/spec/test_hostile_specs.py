@@ -1,4 +1,4 @@
-"""A corpus of hostile spec files (tests/hostile/): each fails with one clear line naming the file.
+"""A corpus of hostile spec files (tests/spec/hostile/): each fails with one clear line naming the file.
 
 Every file of the corpus goes through reading, validation and derivation in-process; a sample
 goes through the installed command as a subprocess (exit code 2, one line on stderr, no

@@ -365,7 +365,7 @@ def test_every_parameter_and_input_of_the_bundled_models_has_a_rule_its_default_
     from nmsgen.parameters import INPUT_RULES, RULES, input_rule, parameter_rule
 
     known = set(map(id, RULES.values())) | set(map(id, INPUT_RULES.values()))
-    for module in sorted((Path(__file__).parent.parent / "generated").glob("*.py")):
+    for module in sorted((Path(__file__).parents[2] / "generated").glob("*.py")):
         constants = {node.targets[0].id: ast.literal_eval(node.value) for node in ast.parse(module.read_text()).body
                      if isinstance(node, ast.Assign) and node.targets[0].id in ("PARAMETERS", "PARAMETER_DEFAULTS",
                                                                                  "INPUTS")}

@@ -8,7 +8,7 @@ import nbformat
 import pytest
 from nbclient import NotebookClient
 
-NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("*.ipynb"))
+NOTEBOOKS = sorted((Path(__file__).resolve().parents[2] / "notebooks").glob("*.ipynb"))
 #: Figures (image/png outputs) each notebook must show.
 FIGURES = {"muscle_components": 2, "spatial_ankle": 2, "zajac_gordon": 1}
 WARNING_TEXT = re.compile(r"warning|inf detected|nan detected|deprecat", re.IGNORECASE)

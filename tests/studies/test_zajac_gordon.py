@@ -10,6 +10,7 @@ from nmsgen.errors import ModelError
 from nmsgen.studies.zajac_gordon import POSTURES_DEG, induced_accelerations, soleus_results
 from nmsgen.symbolic.chapter_forms import three_segment_form, two_segment_form
 
+from chapter_equations import chapter_accelerations
 from conftest import compiled_bundled, symbolic_bundled, symbolic_chain
 
 
@@ -35,22 +36,6 @@ def test_two_segment_equation_equals_eq_10_1():
 def test_chapter_form_rejects_a_model_of_the_wrong_shape():
     with pytest.raises(ModelError, match="not a 3-segment chain"):
         three_segment_form(symbolic_chain(3))
-
-
-def chapter_accelerations(ankle_deg: float, knee_deg: float, torque: float) -> tuple[float, float]:
-    """θ̈ of eqs. 10.2–10.3 from the spec's numbers, by hand (independent of the derivation)."""
-    m1, c1, i1, l1 = 6.51, 0.244, 0.110, 0.43
-    m2, c2, i2 = 61.46, 0.618, 7.09
-    I1, I2, Ics = i1 + m1 * c1**2 + m2 * l1**2, i2 + m2 * c2**2, m2 * l1 * c2
-    theta1 = math.radians(ankle_deg)
-    theta2 = theta1 + math.radians(knee_deg)
-    cosine = math.cos(theta1 - theta2)
-    beta = (I1 * I2 - Ics**2 * cosine**2) / (I1 * I2)
-    # The ankle torque acts on θ1 only (the knee torque is zero).
-    t1, t2 = torque, 0.0
-    a1 = (t1 / I1 - Ics * cosine / (I1 * I2) * t2) / beta
-    a2 = (t2 / I2 - Ics * cosine / (I1 * I2) * t1) / beta
-    return a1, a2
 
 
 @pytest.mark.parametrize("ankle, knee", POSTURES_DEG)

@@ -7,7 +7,7 @@ page of the built reference (the same docstring is rendered on every page that r
 object, where a bare name may not resolve: qualify it, ``nmsgen.errors.SpecError``). Targets in
 other packages (``importlib.resources``) are not in the reference and are skipped.
 
-Usage: python tests/check_doc_references.py SOURCE_DIR HTML_DIR
+Usage: python tests/support/check_doc_references.py SOURCE_DIR HTML_DIR
 """
 from __future__ import annotations
 

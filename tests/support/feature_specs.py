@@ -1,4 +1,4 @@
-"""Spec builders for the feature matrix (tests/test_feature_matrix.py); not a test module.
+"""Spec builders for the feature matrix (tests/matrix/test_feature_matrix.py); not a test module.
 
 One model per combination of the muscle options: a skeleton (a fixed bench and a lever on a
 revolute joint, or on a universal joint for the spatial case) and one muscle ``m`` whose tendon,

@@ -22,7 +22,7 @@ from nmsgen.parameters import key_letter, subscripted
 
 from conftest import symbolic_bundled
 
-KATEX = Path(__file__).parent / "katex"
+KATEX = Path(__file__).parents[1] / "katex"
 MODELS = sorted(Path(p).stem for p in glob.glob(str(Path(nmsgen.__file__).parent / "models" / "*.toml")))
 
 # Planar: underscores and digits in every kind of name, two fiber populations (constant and

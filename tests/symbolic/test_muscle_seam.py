@@ -1,5 +1,5 @@
 """The muscle seam: pathway and activation registries, the muscle-model registry and output
-schema, and a second muscle model (tests/linear_hill_model.py) checked against its closed form."""
+schema, and a second muscle model (tests/support/linear_hill_model.py) checked against its closed form."""
 from __future__ import annotations
 
 import math

@@ -11,75 +11,7 @@ from nmsgen.errors import SpecError
 from nmsgen.models import bundled_spec
 from nmsgen.symbolic.spatial import derive_spatial
 
-DOUBLE = """
-[model]
-name = "double_3d"
-
-[[segments]]
-name = "base"
-fixed = true
-length = 0.1
-
-[[segments]]
-name = "a"
-length = 0.4
-mass = 1.0
-inertia = [0.002, 0.015, 0.014]
-
-[[segments]]
-name = "b"
-length = 0.3
-mass = 0.7
-width = 0.04
-
-[[joints]]
-name = "j1"
-parent = "base"
-child = "a"
-initial_angle_deg = -40
-
-[[joints]]
-name = "j2"
-type = "universal"
-axes = ["y", "z"]
-parent = "a"
-child = "b"
-initial_angle_deg = [30, 20]
-
-[[points]]
-name = "tip"
-segment = "b"
-position = [0.3, 0.0, 0.02]
-"""
-
-SPHERICAL = """
-[model]
-name = "spherical"
-
-[[segments]]
-name = "base"
-fixed = true
-length = 0.05
-
-[[segments]]
-name = "bob"
-length = 0.5
-mass = 1.3
-inertia = [0.004, 0.03, 0.028, 0.0005, 0.0, 0.0002]
-
-[[joints]]
-name = "ball"
-type = "spherical"
-axes = ["z", "x", "y"]
-parent = "base"
-child = "bob"
-initial_angle_deg = [-60, 25, 10]
-
-[[points]]
-name = "end"
-segment = "bob"
-position = "distal"
-"""
+from shared_specs import DOUBLE, SPHERICAL
 
 
 @pytest.fixture(scope="module")
