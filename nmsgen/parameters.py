@@ -4,7 +4,7 @@ A parameter's name is ``<owner>.<quantity>`` (``upper_arm.mass``, ``hand.x``, ``
 same name is used by ``--set``, by :meth:`nmsgen.compiled.CompiledModel.parameter_vector` and in the generated
 code. Values are SI (see :mod:`nmsgen.conventions`). In LaTeX a symbol is its quantity's letter with
 one subscript group that names its owner upright (``F_{0,\\mathrm{biceps}}``, ``F_{\\mathrm{hand},x}``):
-valid in MathJax and KaTeX, and distinct symbols of a model render distinctly (tests/test_latex.py).
+valid in MathJax and KaTeX, and distinct symbols of a model render distinctly (tests/symbolic/test_latex.py).
 """
 from __future__ import annotations
 

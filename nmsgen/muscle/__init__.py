@@ -14,7 +14,7 @@
 * :mod:`.de_groote_2016` — De Groote et al. (2016) Hill-type curves (for a future Hill model).
 
 Adding a muscle model is one module defining a :class:`~.model.MuscleModel` and one
-:func:`~.registry.register` call (``tests/linear_hill_model.py`` shows one).
+:func:`~.registry.register` call (``tests/support/linear_hill_model.py`` shows one).
 
 Naming: the chapter (Brown & Loeb 2000) calls the thick-filament compression element PE1 and the
 passive stretch element PE2; Virtual Muscle (Cheng, Brown & Loeb 2000; Song et al. 2008) uses
