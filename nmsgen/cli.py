@@ -222,7 +222,7 @@ def _state_and_parameters(compiled, assignments: list[str]):
 
 
 def _induced(args: argparse.Namespace) -> None:
-    from .induced import induced_accelerations
+    from .analyses.induced import induced_accelerations
     from .pipeline import build
 
     compiled = build(args.spec)

@@ -29,7 +29,7 @@ STAGES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("ccode", ("nmsgen.ccode",)),
     ("pipeline", ("nmsgen.pipeline",)),
     ("simulate", ("nmsgen.simulate",)),
-    ("analyses", ("nmsgen.analyses", "nmsgen.impedance", "nmsgen.induced")),
+    ("analyses", ("nmsgen.analyses",)),
     ("studies", ("nmsgen.studies",)),
     ("cli", ("nmsgen.cli",)),
     ("api", ("nmsgen",)),

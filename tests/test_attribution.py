@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from nmsgen.impedance import EndpointImpedance, directions
+from nmsgen.analyses.impedance import EndpointImpedance, directions
 from nmsgen.studies import preflex
 
 

@@ -13,7 +13,7 @@ from matplotlib.colors import same_color
 from matplotlib.container import BarContainer
 
 from nmsgen.analyses.moment_arms import sweep
-from nmsgen.induced import induced_accelerations
+from nmsgen.analyses.induced import induced_accelerations
 from nmsgen.studies import muscle, preflex, preflex_output
 from nmsgen.studies.induced_figure import induced_figure
 from nmsgen.studies.moment_arms import sweep_figure

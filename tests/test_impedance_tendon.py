@@ -23,7 +23,7 @@ import pytest
 
 import nmsgen
 from nmsgen.errors import ModelError
-from nmsgen.impedance import EndpointImpedance, ImpedanceWarning
+from nmsgen.analyses.impedance import EndpointImpedance, ImpedanceWarning
 from nmsgen.models import bundled_spec
 from nmsgen.spec import load_spec, parse_spec, with_muscle_properties
 from nmsgen.studies import preflex

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from nmsgen.induced import induced_accelerations
+from nmsgen.analyses.induced import induced_accelerations
 
 from conftest import compiled_bundled
 from test_zajac_gordon import chapter_accelerations

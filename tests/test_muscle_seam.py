@@ -208,7 +208,7 @@ def test_a_generated_module_records_a_model_other_than_the_default():
 
 
 def test_impedance_attributes_a_linear_hill_stiffness_to_its_declared_force_length_term():
-    from nmsgen.impedance import EndpointImpedance
+    from nmsgen.analyses.impedance import EndpointImpedance
 
     model = nmsgen.build(nmsgen.parse_spec(ARM2, "hill_arm.toml"))
     probe = EndpointImpedance(model, "hand", model.parameter_vector())

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import nmsgen
-from nmsgen.impedance import EndpointImpedance, directions
+from nmsgen.analyses.impedance import EndpointImpedance, directions
 from nmsgen.studies import preflex
 
 from conftest import compiled_bundled, preflex_variants

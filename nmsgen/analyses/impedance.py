@@ -72,9 +72,9 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .compiled import CompiledModel
-from .errors import ModelError
-from .muscle.registry import muscle_model
+from ..compiled import CompiledModel
+from ..errors import ModelError
+from ..muscle.registry import muscle_model
 
 TENDON_RULES = ("force_balance", "resting_fascicle")
 EQUILIBRIUM_TOLERANCE = 1e-3   # largest |generalized force| / largest force acting at a joint

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .compiled import CompiledModel
+from ..compiled import CompiledModel
 
 
 @dataclass(frozen=True)

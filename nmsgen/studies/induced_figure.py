@@ -1,4 +1,4 @@
-"""The figure of :func:`nmsgen.induced.induced_accelerations` (``nmsgen induced-accelerations -o``).
+"""The figure of :func:`nmsgen.analyses.induced.induced_accelerations` (``nmsgen induced-accelerations -o``).
 
 Quantities of different kinds get their own axes, each on its own scale: the absolute sources
 at the state (gravity, velocity products, the inputs, all muscles together, the total; rad/s²),
@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..induced import InducedAccelerations
+from ..analyses.induced import InducedAccelerations
 from .figures import new_figure, save
 
 if TYPE_CHECKING:

@@ -37,7 +37,7 @@ import numpy as np
 
 from ..analyses.posture import holding_activations
 from ..compiled import CompiledModel
-from ..impedance import EndpointImpedance, directions, ellipse
+from ..analyses.impedance import EndpointImpedance, directions, ellipse
 from ..models import bundled_spec
 from ..muscle.registry import muscle_model
 from ..pipeline import build
@@ -61,7 +61,7 @@ EXTENSORS = ("shoulder_extensor", "elbow_extensor", "biarticular_extensor")
 MONO = ("shoulder_flexor", "shoulder_extensor", "elbow_flexor", "elbow_extensor")
 BI = ("biarticular_flexor", "biarticular_extensor")
 COACTIVATION = 0.70
-# Set IV's quasi-static impedance: fascicles in steady motion balance their tendons (nmsgen.impedance).
+# Set IV's quasi-static impedance: fascicles in steady motion balance their tendons (nmsgen.analyses.impedance).
 TENDON_RULE = "force_balance"
 
 CLAIMS = {

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..impedance import Ellipse
+from ..analyses.impedance import Ellipse
 from . import preflex
 from .figures import new_figure, save
 from .markdown import table
@@ -328,13 +328,13 @@ def write_report(variants: dict[str, Variant], claims: dict[str, dict], timings:
               "term included; the table also gives the muscles' part without it); viscosity B (N s/m) from 10 cm/s "
               "movements in 24 directions and from the per-direction one-sided Jacobian (ellipse fit residual given). "
               "With tendons (IV) the measurement is quasi-static: fascicles in equilibrium with their tendons "
-              "(see `nmsgen/impedance.py`). Axes are the symmetric part's eigenvalues; 'unstable' = not positive definite; "
+              "(see `nmsgen/analyses/impedance.py`). Axes are the symmetric part's eigenvalues; 'unstable' = not positive definite; "
               "'zero' = no impedance at all (no velocity dependence in sets I and II; no muscle stiffness in set I).", ""]
 
     def axes(info: Ellipse) -> str:
         return info.describe()
 
-    from ..impedance import ellipse
+    from ..analyses.impedance import ellipse
 
     rows = []
     for s in SETS:
