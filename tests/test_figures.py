@@ -12,8 +12,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import same_color
 from matplotlib.container import BarContainer
 
-from nmsgen.analyses.moment_arms import sweep
 from nmsgen.analyses.induced import induced_accelerations
+from nmsgen.analyses.moment_arms import sweep
 from nmsgen.studies import muscle, preflex, preflex_output
 from nmsgen.studies.induced_figure import induced_figure
 from nmsgen.studies.moment_arms import sweep_figure

@@ -22,8 +22,8 @@ import numpy as np
 import pytest
 
 import nmsgen
-from nmsgen.errors import ModelError
 from nmsgen.analyses.impedance import EndpointImpedance, ImpedanceWarning
+from nmsgen.errors import ModelError
 from nmsgen.models import bundled_spec
 from nmsgen.spec import load_spec, parse_spec, with_muscle_properties
 from nmsgen.studies import preflex

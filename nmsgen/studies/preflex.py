@@ -35,9 +35,9 @@ from typing import Callable
 
 import numpy as np
 
+from ..analyses.impedance import EndpointImpedance, directions, ellipse
 from ..analyses.posture import holding_activations
 from ..compiled import CompiledModel
-from ..analyses.impedance import EndpointImpedance, directions, ellipse
 from ..models import bundled_spec
 from ..muscle.registry import muscle_model
 from ..pipeline import build
