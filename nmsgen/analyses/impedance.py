@@ -1,9 +1,21 @@
 """Endpoint impedance of a compiled model at a named point: stiffness and viscosity, two ways.
 
+Exact matrices: :func:`endpoint_stiffness`, :func:`endpoint_viscosity` (free functions; the maps
+from joint space in :mod:`nmsgen.analyses.endpoint_matrices`). The chapter's measuring protocol
+and the per-component attribution: methods of :class:`EndpointImpedance`.
+
 Restoring force: the force the model's point exerts on whatever holds or moves it. At zero
 acceleration the generalized forces balance, ``0 = f(x) + Jᵀ F_ext``, so the point pushes with
-``F = J⁻ᵀ f(x)`` (planar chains with as many joints as point coordinates, J square). Activations
+``F = J⁻ᵀ f(x)`` where J is square (as many joint coordinates as point coordinates: 2 in planar
+models, 3 in spatial ones; matrices are 2 × 2 or 3 × 3, with ellipses or ellipsoids). Activations
 stay constant (reflex-free).
+
+Redundant limbs (more joint coordinates than point coordinates): the coordinates the point does
+not fix are free and settle quasi-statically. The exact matrices take the compliance form
+``K = (J K_q⁻¹ Jᵀ)⁻¹`` (refused where K_q or C is singular); the protocol displaces the point and
+solves for the posture where the generalized forces balance a force at the point alone
+(``f = Jᵀ F``), and likewise for movements; the exact viscosity takes the one-sided slopes of the
+least-norm joint velocity ``J⁺ v``.
 
 * Stiffness K (N/m), ``F ≈ −K d``: by the chapter's method (Brown & Loeb 2000, section 3.3,
   after Mussa-Ivaldi et al. 1985) — the point displaced by ``displacement`` in evenly spaced
@@ -75,52 +87,23 @@ import numpy as np
 from ..compiled import CompiledModel
 from ..errors import ModelError
 from ..muscle.registry import muscle_model
+from .endpoint_matrices import Ellipse, Ellipsoid, directions, ellipse, ellipsoid, endpoint_matrix, endpoint_motion
+
+__all__ = ["EndpointImpedance", "Ellipse", "Ellipsoid", "ImpedanceWarning", "Imbalance", "Measurement",
+           "directions", "ellipse", "ellipsoid", "endpoint_matrix", "endpoint_motion", "endpoint_stiffness",
+           "endpoint_viscosity"]
 
 TENDON_RULES = ("force_balance", "resting_fascicle")
 EQUILIBRIUM_TOLERANCE = 1e-3   # largest |generalized force| / largest force acting at a joint
 FIT_RESIDUAL_LIMIT = 0.5       # relative RMS residual above which a fitted matrix is flagged
 STEADY_TOLERANCE = 1e-12       # steady-motion residual: force in F0, fascicle velocity in L0/s
 ACCEPTED = 1e-9                # steady-motion residual accepted (same units)
+ROUNDING_FORCE = 1e-12         # N m: where no gravity or muscle acts (springs at rest), a smaller force is rounding
 SLACK_FORCE = 1e-6             # F0: tendon force below which a muscle with no balance counts as slack
 
 
 class ImpedanceWarning(UserWarning):
     """The probed state or a fit does not support an impedance reading (see the module doc)."""
-
-
-@dataclass(frozen=True)
-class Ellipse:
-    """Of a 2×2 impedance matrix: semi-axes of its symmetric part (largest first, matrix
-    units), orientation of the major axis (deg from +x), area (π a b), the antisymmetric part's
-    size |K12 − K21|/2, whether the symmetric part is positive definite (``stable``), and whether
-    the matrix is zero (no impedance at all, e.g. no viscosity without force–velocity)."""
-
-    axes: tuple[float, float]
-    orientation_deg: float
-    area: float
-    antisymmetric: float
-    stable: bool
-    zero: bool = False
-
-    def describe(self) -> str:
-        if self.zero:
-            return "zero"
-        text = f"{self.axes[0]:.0f}, {self.axes[1]:.0f}"
-        return text if self.stable else text + " (unstable)"
-
-
-def ellipse(matrix: np.ndarray) -> Ellipse:
-    matrix = np.asarray(matrix, float)
-    symmetric = 0.5 * (matrix + matrix.T)
-    values, vectors = np.linalg.eigh(symmetric)
-    order = np.argsort(values)[::-1]
-    values, vectors = values[order], vectors[:, order]
-    angle = math.degrees(math.atan2(vectors[1, 0], vectors[0, 0])) % 180.0
-    zero = bool(np.abs(matrix).max() < 1e-9)
-    stable = bool(values.min() > 0) and not zero
-    return Ellipse((float(values[0]), float(values[1])), angle,
-                   float(math.pi * values[0] * values[1]) if stable else float("nan"),
-                   float(abs(matrix[0, 1] - matrix[1, 0]) / 2), stable, zero)
 
 
 @dataclass(frozen=True)
@@ -146,11 +129,6 @@ class Imbalance:
     relative: float
 
 
-def directions(count: int) -> np.ndarray:
-    angles = np.arange(count) * 2 * math.pi / count
-    return np.stack([np.cos(angles), np.sin(angles)], axis=1)
-
-
 def _fit(probes: np.ndarray, forces: np.ndarray, what: str) -> Measurement:
     """Least-squares matrix of ``forces ≈ −matrix · probes``; warns when the residual is large."""
     solution, *_ = np.linalg.lstsq(probes, -forces, rcond=None)
@@ -167,9 +145,30 @@ def _fit(probes: np.ndarray, forces: np.ndarray, what: str) -> Measurement:
     return Measurement(probes, forces, matrix, residual)
 
 
+def _newton_free(residual, start: np.ndarray, what: str) -> np.ndarray:
+    """Newton on ``residual(unknowns) = 0`` with central-difference Jacobians (a redundant limb's
+    free coordinates, :meth:`EndpointImpedance.displaced` and :meth:`EndpointImpedance.moving`)."""
+    unknowns = np.array(start, float)
+    value = residual(unknowns)
+    for _ in range(30):
+        step = 1e-7 * np.maximum(1.0, np.abs(unknowns))
+        jacobian = np.stack([(residual(unknowns + h * e) - residual(unknowns - h * e)) / (2 * h)
+                             for h, e in zip(step, np.eye(len(unknowns)))], axis=1)
+        change = np.linalg.solve(jacobian, -value)
+        unknowns = unknowns + change
+        value = residual(unknowns)
+        if np.abs(change).max() < 1e-13 * max(1.0, np.abs(unknowns).max()):
+            return unknowns
+    if np.abs(value).max() > 1e-9 * max(1.0, np.abs(unknowns).max()):
+        raise ModelError(f"{what}: the free coordinates of the redundant limb found no quasi-static balance")
+    return unknowns
+
+
 class EndpointImpedance:
     """Impedance of ``model`` at point ``point`` for one parameter vector and input vector;
-    ``tendon_rule`` is the steady motion of compliant fascicles (module doc)."""
+    ``tendon_rule`` is the steady motion of compliant fascicles (module doc). Any named point of
+    any tree with at least as many joint coordinates as the point has (2 planar, 3 spatial);
+    a redundant limb's other coordinates are free and quasi-static (the compliance form)."""
 
     def __init__(self, model: CompiledModel, point: str, parameters: np.ndarray, inputs: np.ndarray | None = None,
                  tendon_rule: str = "force_balance"):
@@ -177,14 +176,18 @@ class EndpointImpedance:
             raise ModelError(f"tendon_rule: unknown rule {tendon_rule!r}; choose one of {', '.join(TENDON_RULES)}")
         if point not in model.points:
             raise ModelError(f"model '{model.name}' has no point '{point}'")
-        if model.n_coordinates != 2 or model.point(point, model.initial_state,
-                                                   parameters if model.takes_parameters else None)[2].shape != (2, 2):
-            raise ModelError("endpoint impedance needs a planar model with two joint coordinates (a square point Jacobian)")
+        dimension, coordinates = model.point(point, model.initial_state,
+                                             parameters if model.takes_parameters else None)[2].shape
+        if coordinates < dimension:
+            raise ModelError(f"endpoint impedance: point '{point}' has {dimension} coordinates but model "
+                             f"'{model.name}' only {coordinates} joint coordinates; it cannot be displaced in every direction")
         if not model.takes_parameters:
             raise ModelError("endpoint impedance needs a build with parameters as inputs (gravity is switched off "
                              "through them); compile without fold_parameters")
         self.model = model
         self.point = point
+        self.dimension = dimension
+        self.redundant = coordinates > dimension
         self.tendon_rule = tendon_rule
         self.parameters = np.asarray(parameters, float)
         self.inputs = np.zeros(len(model.inputs)) if inputs is None else np.asarray(inputs, float)
@@ -422,12 +425,18 @@ class EndpointImpedance:
         return self.model.tendon_equilibrium(state, self.inputs, self.parameters if self.model.takes_parameters else None)
 
     def restoring_force(self, x: np.ndarray) -> np.ndarray:
+        """The force F (N) the point exerts, ``Jᵀ F = f(x)`` (least squares for a redundant limb:
+        exact where its free coordinates balance, as after :meth:`displaced`)."""
         _, jacobian = self.kinematics(x)
-        return np.linalg.solve(jacobian.T, self.forcing(x))
+        if not self.redundant:
+            return np.linalg.solve(jacobian.T, self.forcing(x))
+        return np.linalg.lstsq(jacobian.T, self.forcing(x), rcond=None)[0]
 
     def displaced(self, x0: np.ndarray, displacement: np.ndarray) -> np.ndarray:
         """The posture with the point moved by ``displacement`` (m): Newton on the joint angles."""
         target = self.kinematics(x0)[0] + displacement
+        if self.redundant:
+            return self._displaced_free(x0, target)
         state = np.array(x0, float)
         n = self.model.n_coordinates
         for _ in range(50):
@@ -437,6 +446,44 @@ class EndpointImpedance:
                 break
             state[:n] -= np.linalg.solve(jacobian, error)
         return self.equilibrate(state)
+
+    def _displaced_free(self, x0: np.ndarray, target: np.ndarray) -> np.ndarray:
+        """Redundant limb: the posture with the point at ``target`` and the other coordinates free,
+        quasi-static (``f(q) = Jᵀ F``: the generalized forces balance a force at the point only)."""
+        n = self.model.n_coordinates
+
+        def residual(unknowns: np.ndarray) -> np.ndarray:
+            state = np.array(x0, float)
+            state[:n] = unknowns[:n]
+            state = self.equilibrate(state)
+            position, jacobian = self.kinematics(state)
+            return np.concatenate([position - target, self.forcing(state) - jacobian.T @ unknowns[n:]])
+
+        start = np.concatenate([np.asarray(x0, float)[:n], self.restoring_force(self.equilibrate(x0))])
+        solved = _newton_free(residual, start, "displaced")
+        state = np.array(x0, float)
+        state[:n] = solved[:n]
+        return self.equilibrate(state)
+
+    def _moving_free(self, x0: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+        """Redundant limb: the joint velocities moving the point at ``velocity`` with the other
+        coordinates free, quasi-static (the change of f in steady motion balances a force at the point)."""
+        n = self.model.n_coordinates
+        still = self.equilibrate(x0)
+        _, jacobian = self.kinematics(still)
+        resting = self.forcing(still)
+
+        def steady(speeds: np.ndarray) -> np.ndarray:
+            state = np.array(still)
+            state[n:2 * n] = speeds
+            return self._steady_state(state)
+
+        def residual(unknowns: np.ndarray) -> np.ndarray:
+            change = self.forcing(steady(unknowns[:n])) - resting
+            return np.concatenate([jacobian @ unknowns[:n] - velocity, change - jacobian.T @ unknowns[n:]])
+
+        start = np.concatenate([np.linalg.pinv(jacobian) @ velocity, np.zeros(self.dimension)])
+        return steady(_newton_free(residual, start, "moving")[:n])
 
     # -- the chapter's measurements ---------------------------------------------------------------
 
@@ -455,7 +502,7 @@ class EndpointImpedance:
             out, schema = model.muscle(name, base, self.inputs, self.parameters), model.muscle_schema(name)
             acting += np.abs(schema.torque_values(out, model.coordinates))
         largest = float(np.abs(forces).max())
-        relative = largest / float(acting.max()) if acting.max() > 0 else (math.inf if largest > 0 else 0.0)
+        relative = largest / float(acting.max()) if acting.max() > 0 else (math.inf if largest > ROUNDING_FORCE else 0.0)
         accelerations = model.forward_dynamics(base, self.inputs, self.parameters)[n:2 * n]
         return Imbalance(accelerations, self.restoring_force(base), relative)
 
@@ -476,7 +523,7 @@ class EndpointImpedance:
 
     def stiffness_by_displacement(self, x0: np.ndarray, displacement: float = 0.01, count: int = 24) -> Measurement:
         """K (N/m) fitted to the restoring forces of ``count`` displacements of ``displacement`` m."""
-        probes = displacement * directions(count)
+        probes = displacement * directions(count, self.dimension)
         base = self._probed(x0, "stiffness_by_displacement")
         forces = np.array([self.restoring_force(self.displaced(base, d)) for d in probes])
         return _fit(probes, forces, "stiffness_by_displacement")
@@ -484,6 +531,8 @@ class EndpointImpedance:
     def moving(self, x0: np.ndarray, velocity: np.ndarray) -> np.ndarray:
         """State at posture x0 moving with point velocity ``velocity`` (m/s), in steady motion
         (compliant fascicles by ``tendon_rule``)."""
+        if self.redundant:
+            return self._moving_free(x0, np.asarray(velocity, float))
         state = self.equilibrate(x0)
         n = self.model.n_coordinates
         _, jacobian = self.kinematics(state)
@@ -516,7 +565,7 @@ class EndpointImpedance:
 
     def viscosity_by_velocity(self, x0: np.ndarray, speed: float = 0.1, count: int = 24) -> Measurement:
         """B (N s/m) fitted to the restoring-force changes of ``count`` movements at ``speed`` m/s."""
-        probes = speed * directions(count)
+        probes = speed * directions(count, self.dimension)
         still = self.restoring_force(self._probed(x0, "viscosity_by_velocity"))
         forces = np.array([self.restoring_force(self.moving(x0, v)) - still for v in probes])
         return _fit(probes, forces, "viscosity_by_velocity")
@@ -524,13 +573,20 @@ class EndpointImpedance:
     # -- exact derivatives -------------------------------------------------------------------------
 
     def stiffness_jacobian(self, x0: np.ndarray, gravity: bool = True) -> np.ndarray:
-        """K = −J⁻ᵀ (df/dq) J⁻¹ at the equilibrium x0 (compliant fascicles re-equilibrated)."""
+        """K = −J⁻ᵀ (df/dq) J⁻¹ at the equilibrium x0 (compliant fascicles re-equilibrated); for
+        a redundant limb ``(J K_q⁻¹ Jᵀ)⁻¹`` with ``K_q = −df/dq`` (:mod:`nmsgen.analyses.endpoint_matrices`)."""
+        base = self._probed(x0, "stiffness_jacobian")
+        _, point_jacobian = self.kinematics(base)
+        return endpoint_matrix(self.joint_stiffness(base, gravity=gravity), point_jacobian)
+
+    def joint_stiffness(self, base: np.ndarray, gravity: bool = True) -> np.ndarray:
+        """K_q = −df/dq (N m/rad) at the equilibrated state ``base`` (compliant fascicles
+        re-equilibrated along); ``gravity=False`` leaves gravity's part out."""
         model = self.model
         n = model.n_coordinates
         parameters = self.parameters.copy()
         if not gravity:
             parameters[model.parameters.index("gravity")] = 0.0
-        base = self._probed(x0, "stiffness_jacobian")
         x = ca.MX.sym("x", model.n_states)
         f = self._forcing(x, self.inputs, parameters)
         angles = list(range(n))
@@ -542,9 +598,7 @@ class EndpointImpedance:
             jacobian = np.array(ca.Function("dRdx", [x], [ca.jacobian(residual, x)])(base))
             dlength = -np.linalg.solve(jacobian[:, self._lengths], jacobian[:, angles])
             dfdq = dfdq + full[:, self._lengths] @ dlength
-        _, point_jacobian = self.kinematics(base)
-        inverse = np.linalg.inv(point_jacobian)
-        return -inverse.T @ dfdq @ inverse
+        return -dfdq
 
     # -- attribution -----------------------------------------------------------------------------
 
@@ -586,7 +640,7 @@ class EndpointImpedance:
             point = base[:n]
         else:
             _, jacobian = self.kinematics(base)
-            point = np.linalg.solve(jacobian, 1e-9 * np.asarray(direction, float) / np.linalg.norm(direction))
+            point = self._joint_velocity(jacobian, 1e-9 * np.asarray(direction, float) / np.linalg.norm(direction))
             solved = self._steady_state(np.concatenate([base[:n], point, base[2 * n:]]))
             x = self._steady_expression(ca.vertcat(ca.DM(base[:n]), variable, ca.DM(base[2 * n:])), solved)
         parts = self._parts(x)
@@ -610,7 +664,8 @@ class EndpointImpedance:
 
     def _attribution(self, derivatives: dict[str, tuple[np.ndarray, np.ndarray]], base: np.ndarray
                      ) -> dict[str, np.ndarray]:
-        """Per-source derivatives of the generalized forces, mapped to the endpoint: −J⁻ᵀ (·) J⁻¹."""
+        """Per-source derivatives of the generalized forces, mapped to the endpoint: −J⁻ᵀ (·) J⁻¹, or
+        −Aᵀ (·) A for a redundant limb (A = K_q⁻¹ Jᵀ K of the total; the parts still add up)."""
         values = dict(zip(self.model.parameters, self.parameters))
         parts = {"gravity": derivatives["gravity"][1], "velocity products": derivatives["velocity products"][1]}
         for name in self.model.muscles:
@@ -626,7 +681,7 @@ class EndpointImpedance:
                     change = derivatives[f"{name}.{factor}"][1]
                     parts[f"{name}: {factor}"] = arms @ (scale * others * change)
         _, jacobian = self.kinematics(base)
-        inverse = np.linalg.inv(jacobian)
+        inverse = endpoint_motion(-sum(parts.values()), jacobian)   # J⁻¹, or A for a redundant limb
         return {k: -inverse.T @ v @ inverse for k, v in parts.items()}
 
     def _force_terms(self, name: str):
@@ -651,11 +706,34 @@ class EndpointImpedance:
         n = model.n_coordinates
         base = self._probed(x0, "viscosity_jacobian")
         _, point_jacobian = self.kinematics(base)
-        inverse = np.linalg.inv(point_jacobian)
-        along = inverse @ (epsilon * np.asarray(direction, float) / np.linalg.norm(direction))
+        velocity = epsilon * np.asarray(direction, float) / np.linalg.norm(direction)
+        along = (np.linalg.pinv(point_jacobian) if self.redundant else np.linalg.inv(point_jacobian)) @ velocity
         solved = self._steady_state(np.concatenate([base[:n], along, base[2 * n:]]))
         speeds = ca.MX.sym("u", n)
         state = ca.vertcat(ca.DM(base[:n]), speeds, ca.DM(base[2 * n:]))
         f = self._forcing(self._steady_expression(state, solved), self.inputs, self.parameters)
         dfdu = ca.Function("dfdu", [speeds], [ca.jacobian(f, speeds)])
-        return -inverse.T @ np.array(dfdu(along)) @ inverse
+        return endpoint_matrix(-np.array(dfdu(along)), point_jacobian)
+
+    def _joint_velocity(self, jacobian: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+        """Joint velocities moving the point at ``velocity``: J⁻¹ v, or the least-norm J⁺ v of a
+        redundant limb (the direction whose one-sided slopes the exact viscosity takes)."""
+        return np.linalg.solve(jacobian, velocity) if not self.redundant else np.linalg.pinv(jacobian) @ velocity
+
+
+def endpoint_stiffness(model: CompiledModel, point: str, x0: np.ndarray, parameters: np.ndarray, *,
+                       inputs: np.ndarray | None = None, gravity: bool = True,
+                       tendon_rule: str = "force_balance") -> np.ndarray:
+    """The exact endpoint stiffness K (N/m, d × d, ``F ≈ −K dx``) of ``point`` at the equilibrium
+    ``x0``: ``J⁻ᵀ K_q J⁻¹``, or ``(J K_q⁻¹ Jᵀ)⁻¹`` for a redundant limb (its other coordinates
+    free, quasi-static), with ``K_q = −df/dq`` from CasADi Jacobians."""
+    return EndpointImpedance(model, point, parameters, inputs, tendon_rule).stiffness_jacobian(x0, gravity=gravity)
+
+
+def endpoint_viscosity(model: CompiledModel, point: str, x0: np.ndarray, direction: np.ndarray,
+                       parameters: np.ndarray, *, inputs: np.ndarray | None = None,
+                       tendon_rule: str = "force_balance") -> np.ndarray:
+    """The exact endpoint viscosity B (N s/m, d × d, ``F ≈ −B v``) of ``point`` at ``x0`` for motion
+    along ``direction``: the force–velocity curves' one-sided slopes of that motion,
+    ``J⁻ᵀ B_q J⁻¹`` or ``(J B_q⁻¹ Jᵀ)⁻¹`` (redundant limb) with ``B_q = −df/du``."""
+    return EndpointImpedance(model, point, parameters, inputs, tendon_rule).viscosity_jacobian(x0, direction)
