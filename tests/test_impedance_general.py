@@ -222,3 +222,15 @@ def test_directions_are_unit_vectors():
         assert unit.shape == (24, dimension)
         np.testing.assert_allclose(np.linalg.norm(unit, axis=1), 1.0, rtol=1e-14)
         assert np.abs(unit.mean(axis=0)).max() < 0.05    # spread evenly
+
+
+def test_redundant_limb_attribution_adds_up(three_joint):
+    # The parts map through A = K_q⁻¹ Jᵀ K (Aᵀ K_q A = K), so they still sum to the totals.
+    model = three_joint
+    impedance = EndpointImpedance(model, "tip", model.parameter_vector())
+    x0, direction = np.array(model.initial_state), np.array([1.0, 0.3])
+    stiffness = impedance.stiffness_attribution(x0)
+    np.testing.assert_allclose(sum(stiffness.values()), impedance.stiffness_jacobian(x0), rtol=1e-12, atol=1e-12)
+    viscosity = impedance.viscosity_attribution(x0, direction)
+    np.testing.assert_allclose(sum(viscosity.values()), impedance.viscosity_jacobian(x0, direction),
+                               rtol=1e-12, atol=1e-12)
