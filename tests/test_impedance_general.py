@@ -234,3 +234,24 @@ def test_redundant_limb_attribution_adds_up(three_joint):
     viscosity = impedance.viscosity_attribution(x0, direction)
     np.testing.assert_allclose(sum(viscosity.values()), impedance.viscosity_jacobian(x0, direction),
                                rtol=1e-12, atol=1e-12)
+
+
+def test_a_point_on_one_branch_of_a_tree_takes_only_its_limb():
+    # A second, unrestrained two-joint branch from the base: it does not move the tip, so the tip's
+    # limb is the first branch (square) and K = J⁻ᵀ K_q J⁻¹ of that branch alone.
+    angles = (30.0, 70.0)
+    text = planar_limb(angles, joints=2)
+    branch = ('\n[[segments]]\nname = "c0"\nlength = 0.2\nmass = 0.5\nwidth = 0.03\n'
+              '\n[[segments]]\nname = "c1"\nlength = 0.2\nmass = 0.5\nwidth = 0.03\n')
+    joints = ('\n[[joints]]\nname = "k0"\nparent = "base"\nchild = "c0"\ninitial_angle_deg = -60\n'
+              '\n[[joints]]\nname = "k1"\nparent = "c0"\nchild = "c1"\ninitial_angle_deg = 20\n')
+    first_joint = text.index("\n[[joints]]")
+    text = text[:first_joint] + branch + text[first_joint:].replace("\n[[points]]", joints + "\n[[points]]")
+    model = build(text)
+    impedance = EndpointImpedance(model, "tip", model.parameter_vector())
+    assert list(impedance.limb) == [model.coordinates.index("j0"), model.coordinates.index("j1")]
+    J, K_q = planar_jacobian(angles, 2), joint_stiffness(2)
+    expected = np.linalg.inv(J).T @ K_q @ np.linalg.inv(J)
+    np.testing.assert_allclose(impedance.stiffness_jacobian(model.initial_state), expected, rtol=1e-9)
+    measured = impedance.stiffness_by_displacement(model.initial_state, displacement=1e-5, count=8)
+    np.testing.assert_allclose(measured.matrix, expected, rtol=1e-4, atol=1e-4 * np.abs(expected).max())

@@ -91,7 +91,7 @@ from .endpoint_matrices import Ellipse, Ellipsoid, directions, ellipse, ellipsoi
 
 __all__ = ["EndpointImpedance", "Ellipse", "Ellipsoid", "ImpedanceWarning", "Imbalance", "Measurement",
            "directions", "ellipse", "ellipsoid", "endpoint_matrix", "endpoint_motion", "endpoint_stiffness",
-           "endpoint_viscosity"]
+           "endpoint_viscosity", "point_limb"]
 
 TENDON_RULES = ("force_balance", "resting_fascicle")
 EQUILIBRIUM_TOLERANCE = 1e-3   # largest |generalized force| / largest force acting at a joint
@@ -145,6 +145,20 @@ def _fit(probes: np.ndarray, forces: np.ndarray, what: str) -> Measurement:
     return Measurement(probes, forces, matrix, residual)
 
 
+def point_limb(model: CompiledModel, point: str, parameters: np.ndarray | None) -> tuple[np.ndarray, int]:
+    """The limb of ``point``: the indices of the joint coordinates that move it (nonzero columns of
+    its Jacobian at the initial state or 0.1 rad from it; the joints between the root and the
+    point's segment), and the point's dimension (2 planar, 3 spatial). Other branches of the tree
+    are not part of its impedance: they stay where they are."""
+    arguments = parameters if model.takes_parameters else None
+    start = np.array(model.initial_state, float)
+    moved = start.copy()
+    moved[:model.n_coordinates] += 0.1
+    columns = [np.abs(model.point(point, x, arguments)[2]).max(axis=0) for x in (start, moved)]
+    jacobian = model.point(point, start, arguments)[2]
+    return np.flatnonzero((columns[0] > 0) | (columns[1] > 0)), jacobian.shape[0]
+
+
 def _newton_free(residual, start: np.ndarray, what: str) -> np.ndarray:
     """Newton on ``residual(unknowns) = 0`` with central-difference Jacobians (a redundant limb's
     free coordinates, :meth:`EndpointImpedance.displaced` and :meth:`EndpointImpedance.moving`)."""
@@ -167,8 +181,9 @@ def _newton_free(residual, start: np.ndarray, what: str) -> np.ndarray:
 class EndpointImpedance:
     """Impedance of ``model`` at point ``point`` for one parameter vector and input vector;
     ``tendon_rule`` is the steady motion of compliant fascicles (module doc). Any named point of
-    any tree with at least as many joint coordinates as the point has (2 planar, 3 spatial);
-    a redundant limb's other coordinates are free and quasi-static (the compliance form)."""
+    any tree: its limb (:func:`point_limb`, the coordinates that move the point; other branches
+    stay put) needs at least as many coordinates as the point has (2 planar, 3 spatial); a
+    redundant limb's other coordinates are free and quasi-static (the compliance form)."""
 
     def __init__(self, model: CompiledModel, point: str, parameters: np.ndarray, inputs: np.ndarray | None = None,
                  tendon_rule: str = "force_balance"):
@@ -176,18 +191,18 @@ class EndpointImpedance:
             raise ModelError(f"tendon_rule: unknown rule {tendon_rule!r}; choose one of {', '.join(TENDON_RULES)}")
         if point not in model.points:
             raise ModelError(f"model '{model.name}' has no point '{point}'")
-        dimension, coordinates = model.point(point, model.initial_state,
-                                             parameters if model.takes_parameters else None)[2].shape
-        if coordinates < dimension:
-            raise ModelError(f"endpoint impedance: point '{point}' has {dimension} coordinates but model "
-                             f"'{model.name}' only {coordinates} joint coordinates; it cannot be displaced in every direction")
+        limb, dimension = point_limb(model, point, parameters)
+        if len(limb) < dimension:
+            raise ModelError(f"endpoint impedance: point '{point}' has {dimension} coordinates but only {len(limb)} "
+                             f"joint coordinates of model '{model.name}' move it; it cannot be displaced in every direction")
         if not model.takes_parameters:
             raise ModelError("endpoint impedance needs a build with parameters as inputs (gravity is switched off "
                              "through them); compile without fold_parameters")
         self.model = model
         self.point = point
         self.dimension = dimension
-        self.redundant = coordinates > dimension
+        self.limb = limb
+        self.redundant = len(limb) > dimension
         self.tendon_rule = tendon_rule
         self.parameters = np.asarray(parameters, float)
         self.inputs = np.zeros(len(model.inputs)) if inputs is None else np.asarray(inputs, float)
@@ -413,8 +428,9 @@ class EndpointImpedance:
         return np.array(self._forcing(x, self.inputs, self.parameters)).ravel()
 
     def kinematics(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The point's position (m) and its Jacobian (m/rad) over the limb's coordinates (:attr:`limb`)."""
         position, _, jacobian = self.model.point(self.point, x, self.parameters if self.model.takes_parameters else None)
-        return position, jacobian
+        return position, jacobian[:, self.limb]
 
     def equilibrate(self, x: np.ndarray) -> np.ndarray:
         """Zero speeds, compliant fascicles in equilibrium with their tendons."""
@@ -428,9 +444,10 @@ class EndpointImpedance:
         """The force F (N) the point exerts, ``Jᵀ F = f(x)`` (least squares for a redundant limb:
         exact where its free coordinates balance, as after :meth:`displaced`)."""
         _, jacobian = self.kinematics(x)
+        forces = self.forcing(x)[self.limb]
         if not self.redundant:
-            return np.linalg.solve(jacobian.T, self.forcing(x))
-        return np.linalg.lstsq(jacobian.T, self.forcing(x), rcond=None)[0]
+            return np.linalg.solve(jacobian.T, forces)
+        return np.linalg.lstsq(jacobian.T, forces, rcond=None)[0]
 
     def displaced(self, x0: np.ndarray, displacement: np.ndarray) -> np.ndarray:
         """The posture with the point moved by ``displacement`` (m): Newton on the joint angles."""
@@ -438,52 +455,52 @@ class EndpointImpedance:
         if self.redundant:
             return self._displaced_free(x0, target)
         state = np.array(x0, float)
-        n = self.model.n_coordinates
         for _ in range(50):
             position, jacobian = self.kinematics(state)
             error = position - target
             if np.abs(error).max() < 1e-14:
                 break
-            state[:n] -= np.linalg.solve(jacobian, error)
+            state[self.limb] -= np.linalg.solve(jacobian, error)
         return self.equilibrate(state)
 
     def _displaced_free(self, x0: np.ndarray, target: np.ndarray) -> np.ndarray:
         """Redundant limb: the posture with the point at ``target`` and the other coordinates free,
         quasi-static (``f(q) = Jᵀ F``: the generalized forces balance a force at the point only)."""
-        n = self.model.n_coordinates
+        limb, m = self.limb, len(self.limb)
 
         def residual(unknowns: np.ndarray) -> np.ndarray:
             state = np.array(x0, float)
-            state[:n] = unknowns[:n]
+            state[limb] = unknowns[:m]
             state = self.equilibrate(state)
             position, jacobian = self.kinematics(state)
-            return np.concatenate([position - target, self.forcing(state) - jacobian.T @ unknowns[n:]])
+            return np.concatenate([position - target, self.forcing(state)[limb] - jacobian.T @ unknowns[m:]])
 
-        start = np.concatenate([np.asarray(x0, float)[:n], self.restoring_force(self.equilibrate(x0))])
+        start = np.concatenate([np.asarray(x0, float)[limb], self.restoring_force(self.equilibrate(x0))])
         solved = _newton_free(residual, start, "displaced")
         state = np.array(x0, float)
-        state[:n] = solved[:n]
+        state[limb] = solved[:m]
         return self.equilibrate(state)
 
     def _moving_free(self, x0: np.ndarray, velocity: np.ndarray) -> np.ndarray:
         """Redundant limb: the joint velocities moving the point at ``velocity`` with the other
         coordinates free, quasi-static (the change of f in steady motion balances a force at the point)."""
-        n = self.model.n_coordinates
+        limb, m = self.limb, len(self.limb)
+        speeds_of_limb = self.model.n_coordinates + limb
         still = self.equilibrate(x0)
         _, jacobian = self.kinematics(still)
-        resting = self.forcing(still)
+        resting = self.forcing(still)[limb]
 
         def steady(speeds: np.ndarray) -> np.ndarray:
             state = np.array(still)
-            state[n:2 * n] = speeds
+            state[speeds_of_limb] = speeds
             return self._steady_state(state)
 
         def residual(unknowns: np.ndarray) -> np.ndarray:
-            change = self.forcing(steady(unknowns[:n])) - resting
-            return np.concatenate([jacobian @ unknowns[:n] - velocity, change - jacobian.T @ unknowns[n:]])
+            change = self.forcing(steady(unknowns[:m]))[limb] - resting
+            return np.concatenate([jacobian @ unknowns[:m] - velocity, change - jacobian.T @ unknowns[m:]])
 
         start = np.concatenate([np.linalg.pinv(jacobian) @ velocity, np.zeros(self.dimension)])
-        return steady(_newton_free(residual, start, "moving")[:n])
+        return steady(_newton_free(residual, start, "moving")[:m])
 
     # -- the chapter's measurements ---------------------------------------------------------------
 
@@ -536,7 +553,7 @@ class EndpointImpedance:
         state = self.equilibrate(x0)
         n = self.model.n_coordinates
         _, jacobian = self.kinematics(state)
-        state[n:2 * n] = np.linalg.solve(jacobian, velocity)
+        state[n + self.limb] = np.linalg.solve(jacobian, velocity)
         return self._steady_state(state)
 
     def _steady_state(self, state: np.ndarray) -> np.ndarray:
@@ -577,7 +594,8 @@ class EndpointImpedance:
         a redundant limb ``(J K_q⁻¹ Jᵀ)⁻¹`` with ``K_q = −df/dq`` (:mod:`nmsgen.analyses.endpoint_matrices`)."""
         base = self._probed(x0, "stiffness_jacobian")
         _, point_jacobian = self.kinematics(base)
-        return endpoint_matrix(self.joint_stiffness(base, gravity=gravity), point_jacobian)
+        limb = np.ix_(self.limb, self.limb)
+        return endpoint_matrix(self.joint_stiffness(base, gravity=gravity)[limb], point_jacobian)
 
     def joint_stiffness(self, base: np.ndarray, gravity: bool = True) -> np.ndarray:
         """K_q = −df/dq (N m/rad) at the equilibrated state ``base`` (compliant fascicles
@@ -640,7 +658,8 @@ class EndpointImpedance:
             point = base[:n]
         else:
             _, jacobian = self.kinematics(base)
-            point = self._joint_velocity(jacobian, 1e-9 * np.asarray(direction, float) / np.linalg.norm(direction))
+            point = np.zeros(n)
+            point[self.limb] = self._joint_velocity(jacobian, 1e-9 * np.asarray(direction, float) / np.linalg.norm(direction))
             solved = self._steady_state(np.concatenate([base[:n], point, base[2 * n:]]))
             x = self._steady_expression(ca.vertcat(ca.DM(base[:n]), variable, ca.DM(base[2 * n:])), solved)
         parts = self._parts(x)
@@ -681,6 +700,7 @@ class EndpointImpedance:
                     change = derivatives[f"{name}.{factor}"][1]
                     parts[f"{name}: {factor}"] = arms @ (scale * others * change)
         _, jacobian = self.kinematics(base)
+        parts = {k: v[np.ix_(self.limb, self.limb)] for k, v in parts.items()}
         inverse = endpoint_motion(-sum(parts.values()), jacobian)   # J⁻¹, or A for a redundant limb
         return {k: -inverse.T @ v @ inverse for k, v in parts.items()}
 
@@ -707,13 +727,14 @@ class EndpointImpedance:
         base = self._probed(x0, "viscosity_jacobian")
         _, point_jacobian = self.kinematics(base)
         velocity = epsilon * np.asarray(direction, float) / np.linalg.norm(direction)
-        along = (np.linalg.pinv(point_jacobian) if self.redundant else np.linalg.inv(point_jacobian)) @ velocity
+        along = np.zeros(n)
+        along[self.limb] = (np.linalg.pinv(point_jacobian) if self.redundant else np.linalg.inv(point_jacobian)) @ velocity
         solved = self._steady_state(np.concatenate([base[:n], along, base[2 * n:]]))
         speeds = ca.MX.sym("u", n)
         state = ca.vertcat(ca.DM(base[:n]), speeds, ca.DM(base[2 * n:]))
         f = self._forcing(self._steady_expression(state, solved), self.inputs, self.parameters)
         dfdu = ca.Function("dfdu", [speeds], [ca.jacobian(f, speeds)])
-        return endpoint_matrix(-np.array(dfdu(along)), point_jacobian)
+        return endpoint_matrix(-np.array(dfdu(along))[np.ix_(self.limb, self.limb)], point_jacobian)
 
     def _joint_velocity(self, jacobian: np.ndarray, velocity: np.ndarray) -> np.ndarray:
         """Joint velocities moving the point at ``velocity``: J⁻¹ v, or the least-norm J⁺ v of a
