@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from nmsgen.induced import induced_accelerations
+from nmsgen.analyses.induced import induced_accelerations
 
 from chapter_equations import chapter_accelerations
 from conftest import compiled_bundled
