@@ -41,7 +41,7 @@ least-norm joint velocity ``J⁺ v``.
     (= the fascicle's). This is the state a constant-velocity ramp of the path settles into once
     the junction mass's transient has decayed (to first order: the slow change of v along the
     ramp is neglected); on the preflex arm it matches a direct simulation of the muscle to 0.05 %
-    (``tests/test_impedance_tendon.py``). The exact viscosity differentiates through this state
+    (``tests/analyses/test_impedance_tendon.py``). The exact viscosity differentiates through this state
     (implicit-function derivatives). A slack muscle (an inactive fascicle shortening faster than
     its passive force allows: its force clipped at zero) has no balance; it transmits what is
     left in its tendon (< ``SLACK_FORCE`` F0).
