@@ -29,7 +29,9 @@ def expressions(q, u, z, r, p):
 
     Returns the mass matrix M (nested lists), the forcing f (M u' = f), each named point's
     position, velocity and 2 x n Jacobian, the kinetic and potential energies, the muscle
-    states' rates, each muscle's outputs and the tendon-equilibrium residuals (N).
+    states' rates, each muscle's outputs, the tendon-equilibrium residuals (N) and the forcing
+    by source (N m per coordinate: gravity, velocity products, joint limits, inputs, and per
+    muscle its r F; they sum to f).
     """
     x0 = 1/p[8]
     x1 = -p[46]
@@ -212,44 +214,62 @@ def expressions(q, u, z, r, p):
     x178 = (1/4)*p[3]**2
     x179 = p[5]*x11
     x180 = p[4]*x7
-    x181 = (1/2)*p[3]
-    x182 = p[2]*p[1]
-    x183 = x181*x182
-    x184 = x183*x31
-    x185 = u[1]*x9
-    x186 = u[0]*x10*x11 - x185
-    x187 = u[0]*x7
-    x188 = u[2] - x187
-    x189 = x186*x188
-    x190 = u[0]*u[2]*x10*x11 - u[2]*x185 - x185*x187
-    x191 = x181*x189 - x181*x190
-    x192 = u[1]*x11
-    x193 = u[0]*x56
-    x194 = x192 + x193
-    x195 = x188*x194
-    x196 = -u[2]*x192 - u[2]*x193 - x187*x192
-    x197 = p[2]*x181
-    x198 = x197*(x181*x195 + x181*x196)
-    x199 = p[4]*u[1]*u[0]*x10
-    x200 = x186*x194
-    x201 = p[5]*x200
-    x202 = p[6]*x200
-    x203 = -p[4]*x195 + p[5]*x195 + p[6]*x196
-    x204 = p[4]*x189 + p[5]*x190 - p[6]*x189
-    x205 = p[6]*x186
-    muscle_force_0 = x64
-    muscle_force_1 = x100
-    muscle_force_2 = x141
     muscle_force_3 = x172
+    x181 = muscle_force_3*x164
+    muscle_force_2 = x141
+    x182 = muscle_force_2*x128
+    muscle_force_1 = x100
+    x183 = muscle_force_1*x87
+    muscle_force_0 = x64
+    x184 = muscle_force_0*x46
+    x185 = (1/2)*p[3]
+    x186 = p[2]*p[1]
+    x187 = x185*x186
+    x188 = x187*x31
+    x189 = -1/2*p[3]*p[2]*p[1]*x10*x33*x9 + x188*x55
+    x190 = u[1]*x9
+    x191 = u[0]*x10*x11 - x190
+    x192 = u[0]*x7
+    x193 = u[2] - x192
+    x194 = x191*x193
+    x195 = u[0]*u[2]*x10*x11 - u[2]*x190 - x190*x192
+    x196 = x185*x194 - x185*x195
+    x197 = u[1]*x11
+    x198 = u[0]*x56
+    x199 = x197 + x198
+    x200 = x193*x199
+    x201 = -u[2]*x197 - u[2]*x198 - x192*x197
+    x202 = p[2]*x185
+    x203 = x202*(x185*x200 + x185*x201)
+    x204 = p[4]*u[1]*u[0]*x10
+    x205 = x191*x199
+    x206 = p[5]*x205
+    x207 = p[6]*x205
+    x208 = x204 + x206 - x207
+    x209 = -p[4]*x200 + p[5]*x200 + p[6]*x201
+    x210 = p[4]*x194 + p[5]*x195 - p[6]*x194
+    x211 = -1/2*p[3]*p[2]*x10*x196*x9 + x203*x55 + x208*x7 + x209*x55 + x210*x56
+    x212 = -muscle_force_3*x166
+    x213 = -muscle_force_2*x134
+    x214 = -muscle_force_1*x93
+    x215 = -muscle_force_0*x54
+    x216 = x11*x187*x33 + x188*x9
+    x217 = x11*x196*x202 - x11*x210 + x203*x9 + x209*x9
+    x218 = muscle_force_3*x160
+    x219 = muscle_force_2*x135
+    x220 = muscle_force_1*x94
+    x221 = muscle_force_0*x58
+    x222 = p[6]*x191
     return {
         "mass_matrix": [[p[4]*x7**2 + p[5]*x175 + p[6]*x177 + p[2]*(x175*x178 + x177*x178), -p[6]*x11*x56 + x179*x56, -x180], [-p[6]*x11*x56 + x179*x56, p[5]*x176 + p[6]*x173 + p[2]*(x173*x178 + x176*x178), 0], [-x180, 0, p[4]]],
-        "forcing": [-muscle_force_1*x87 + r[0] + (1/2)*p[3]*p[2]*p[1]*x10*x33*x9 + (1/2)*p[3]*p[2]*x10*x191*x9 - muscle_force_0*x46 - muscle_force_3*x164 - muscle_force_2*x128 - x184*x55 - x198*x55 - x203*x55 - x204*x56 + x7*(-x199 - x201 + x202), -muscle_force_1*x93 + r[1] - muscle_force_0*x54 - muscle_force_3*x166 - muscle_force_2*x134 + x11*x183*x33 + x11*x191*x197 - x11*x204 + x184*x9 + x198*x9 + x203*x9, -muscle_force_1*x94 + r[2] - muscle_force_0*x58 - muscle_force_3*x160 - muscle_force_2*x135 + x199 + x201 - x202],
+        "forcing": [r[0] - x181 - x182 - x183 - x184 - x189 - x211, r[1] + x212 + x213 + x214 + x215 + x216 + x217, r[2] + x204 + x206 - x207 - x218 - x219 - x220 - x221],
         "points": [],
-        "kinetic_energy": (1/2)*p[4]*u[2]*x188 + (1/2)*p[2]*(x178*x186**2 + x178*x194**2) + (1/2)*u[1]*(x179*x194 - x205*x9) + (1/2)*u[0]*(p[5]*x194*x56 - x180*x188 + x205*x55),
-        "potential_energy": x182*(-p[0] - x10*x17*x181),
+        "kinetic_energy": (1/2)*p[4]*u[2]*x193 + (1/2)*p[2]*(x178*x191**2 + x178*x199**2) + (1/2)*u[1]*(x179*x199 - x222*x9) + (1/2)*u[0]*(p[5]*x199*x56 - x180*x193 + x222*x55),
+        "potential_energy": x186*(-p[0] - x10*x17*x185),
         "state_rates": [],
         "muscles": {'peroneus_brevis': {'activation': p[47], 'force_length': x42, 'force_velocity': x62, 'passive_stretch': p[7]*x63, 'thick_filament_compression': p[47]*p[7]*x38, 'contractile_force': x64, 'path_length': x36, 'path_velocity': x59, 'fascicle_length': x37, 'fascicle_velocity': x59, 'force': x64, 'moment_arm.flexion': -x46, 'torque.flexion': -x46*x64, 'moment_arm.adduction': -x54, 'torque.adduction': -x54*x64, 'moment_arm.inversion': -x58, 'torque.inversion': -x58*x64}, 'abductor': {'activation': p[85], 'force_length': x83, 'force_velocity': x98, 'passive_stretch': p[48]*x99, 'thick_filament_compression': p[85]*p[48]*x79, 'contractile_force': x100, 'path_length': x77, 'path_velocity': x95, 'fascicle_length': x78, 'fascicle_velocity': x95, 'force': x100, 'moment_arm.flexion': -x87, 'torque.flexion': -x100*x87, 'moment_arm.adduction': -x93, 'torque.adduction': -x100*x93, 'moment_arm.inversion': -x94, 'torque.inversion': -x100*x94}, 'tibialis_anterior': {'activation': p[125], 'force_length': x124, 'force_velocity': x139, 'passive_stretch': p[86]*x140, 'thick_filament_compression': p[125]*p[86]*x120, 'contractile_force': x141, 'path_length': x118, 'path_velocity': x136, 'fascicle_length': x119, 'fascicle_velocity': x136, 'force': x141, 'moment_arm.flexion': -x128, 'torque.flexion': -x128*x141, 'moment_arm.adduction': -x134, 'torque.adduction': -x134*x141, 'moment_arm.inversion': -x135, 'torque.inversion': -x135*x141}, 'soleus': {'activation': p[161], 'force_length': x158, 'force_velocity': x170, 'passive_stretch': p[126]*x171, 'thick_filament_compression': p[161]*p[126]*x156, 'contractile_force': x172, 'path_length': x154, 'path_velocity': x167, 'fascicle_length': x155, 'fascicle_velocity': x167, 'force': x172, 'moment_arm.flexion': -x164, 'torque.flexion': -x164*x172, 'moment_arm.adduction': -x166, 'torque.adduction': -x166*x172, 'moment_arm.inversion': -x160, 'torque.inversion': -x160*x172}},
         "equilibrium": [],
+        "forces_by_source": {'gravity': [-x189, x216, 0], 'velocity_products': [-x211, x217, x208], 'joint_limits': [0, 0, 0], 'inputs': [r[0], r[1], r[2]], 'muscles': [[-x184, x215, -x221], [-x183, x214, -x220], [-x182, x213, -x219], [-x181, x212, -x218]]},
     }
 
 
@@ -313,6 +333,19 @@ def build_functions(parameter_values=None):
             f"muscle_{name}", [x, r], ["x", "r"], list(outputs.values()),
             [key.replace(".", "_") for key in outputs],
         )
+    sources = out["forces_by_source"]
+
+    def column(values):
+        return ca.vertcat(*values) if n else ca.SX(0, 1)
+
+    muscle_forces = (ca.horzcat(*[column(c) for c in sources["muscles"]]) if sources["muscles"]
+                     else ca.SX(n, 0))
+    functions["generalized_forces"] = function(
+        "generalized_forces", [x, r], ["x", "r"],
+        [column(sources["gravity"]), column(sources["velocity_products"]), muscle_forces,
+         column(sources["joint_limits"]), column(sources["inputs"])],
+        ["gravity", "velocity_products", "muscles", "joint_limits", "inputs"],
+    )
     if EQUILIBRIUM_STATES:
         functions["tendon_equilibrium"] = function(
             "tendon_equilibrium", [x, r], ["x", "r"], [ca.vertcat(*out["equilibrium"])], ["residual"]

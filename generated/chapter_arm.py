@@ -29,56 +29,66 @@ def expressions(q, u, z, r, p):
 
     Returns the mass matrix M (nested lists), the forcing f (M u' = f), each named point's
     position, velocity and 2 x n Jacobian, the kinetic and potential energies, the muscle
-    states' rates, each muscle's outputs and the tendon-equilibrium residuals (N).
+    states' rates, each muscle's outputs, the tendon-equilibrium residuals (N) and the forcing
+    by source (N m per coordinate: gravity, velocity products, joint limits, inputs, and per
+    muscle its r F; they sum to f).
     """
-    x0 = (1/2)*p[2]
-    x1 = (1/2)*p[4]
-    x2 = p[1]**2
-    x3 = (1/4)*x2
-    x4 = p[2]*(p[3]**2 + x2)
-    x5 = p[5]**2
-    x6 = p[4]*(p[6]**2 + x5)
-    x7 = ca.cos(q[0])
-    x8 = ca.sin(q[0])
-    x9 = q[1] + q[0]
-    x10 = ca.cos(x9)
-    x11 = ca.sin(x9)
-    x12 = u[1] + u[0]
-    x13 = u[0]**2
-    x14 = p[8]*p[2]
-    k6 = -x8
+    x0 = p[4] + p[7]
+    x1 = (1/2)*p[2]
+    x2 = p[1]*x1
+    x3 = (1/2)*p[4]
+    x4 = p[5]*p[7] + p[5]*x3
+    x5 = p[1]**2
+    x6 = (1/4)*x5
+    x7 = p[2]*(p[3]**2 + x5)
+    x8 = p[5]**2
+    x9 = p[4]*(p[6]**2 + x8)
+    x10 = ca.cos(q[0])
+    x11 = -x10
+    x12 = ca.sin(q[0])
+    x13 = -x12
+    x14 = q[1] + q[0]
+    x15 = ca.cos(x14)
+    x16 = -x15
+    x17 = ca.sin(x14)
+    x18 = -x17
+    x19 = u[1] + u[0]
+    x20 = u[0]**2
+    x21 = p[8]*p[2]
+    k6 = x13
     k10 = p[1]*k6
-    k12 = -x11
-    k2 = p[5]*p[7] + p[5]*x1
+    k12 = x18
+    k2 = x4
     k18 = k12*k2
-    x15 = k10*k18
-    k11 = -x10
+    x22 = k10*k18
+    k11 = x16
     k17 = k11*k2
-    k5 = -x7
+    k5 = x11
     k9 = p[1]*k5
-    x16 = k17*k9
-    x17 = p[1]*x7
-    x18 = p[5]*x10
-    x19 = x17 + x18
-    x20 = p[1]*x8
-    x21 = p[5]*x11
-    x22 = x20 + x21
-    x23 = -x22
-    x24 = u[0]*x20
-    x25 = x12*x21
+    x23 = k17*k9
+    x24 = p[1]*x10
+    x25 = p[5]*x15
     x26 = x24 + x25
-    x27 = u[0]*x17
-    x28 = x12*x18
-    x29 = -x27 - x28
-    x30 = x13*x3
-    k0 = p[4] + p[7]
-    k1 = p[1]*x0
-    k3 = p[2]*x3 + (1/12)*x4
-    k4 = (1/4)*p[4]*x5 + p[7]*x5 + (1/12)*x6
+    x27 = p[1]*x12
+    x28 = p[5]*x17
+    x29 = x27 + x28
+    x30 = -x29
+    x31 = u[0]*x27
+    x32 = x19*x28
+    x33 = x31 + x32
+    x34 = u[0]*x24
+    x35 = x19*x25
+    x36 = -x34 - x35
+    x37 = -x26
+    x38 = x20*x6
+    k0 = x0
+    k1 = x2
+    k3 = p[2]*x6 + (1/12)*x7
+    k4 = (1/4)*p[4]*x8 + p[7]*x8 + (1/12)*x9
     k7 = k1*k5
     k8 = k1*k6
-    k13 = x12
-    k14 = x13
+    k13 = x19
+    k14 = x20
     k15 = -k14*k9
     k16 = p[8] - k10*k14
     k19 = p[5]*k11
@@ -87,24 +97,55 @@ def expressions(q, u, z, r, p):
     k22 = -r[2] + k0*k15 - k17*k21
     k23 = -r[3] + k0*k16 - k18*k21
     k24 = r[2]*k20 - r[3]*k19 - k15*k18 + k16*k17
-    k25 = x13
+    k25 = x20
     k26 = k22 - k25*k7
-    k27 = k23 - k25*k8 + x14
+    k27 = k23 - k25*k8 + x21
     k28 = p[8]*k7 - k10*k22 + k23*k9 + k24
     k29 = p[2] + k0
     k30 = k0*k9 + k17 + k7
     k31 = k0*k10 + k18 + k8
-    k32 = k0*x2 + k3 + k4 + 2*x15 + 2*x16
-    k33 = k4 + x15 + x16
+    k32 = k0*x5 + k3 + k4 + 2*x22 + 2*x23
+    k33 = k4 + x22 + x23
+    g0 = x0
+    g1 = x2
+    g2 = x4
+    g5 = x11
+    g7 = g1*g5
+    g9 = p[1]*g5
+    g11 = x16
+    g13 = g11*g2
+    g15 = p[8]*g0
+    g16 = p[8]*g13
+    g18 = p[8]*g7 + g15*g9 + g16
+    c0 = x0
+    c2 = x4
+    c5 = x11
+    c6 = x13
+    c9 = p[1]*c5
+    c10 = p[1]*c6
+    c11 = x16
+    c12 = x18
+    c13 = x19
+    c14 = x20
+    c15 = -c14*c9
+    c16 = -c10*c14
+    c17 = c11*c2
+    c18 = c12*c2
+    c19 = c13**2
+    c20 = c0*c15 - c17*c19
+    c21 = c0*c16 - c18*c19
+    c22 = -c15*c18 + c16*c17
+    c26 = -c10*c20 + c21*c9 + c22
     return {
         "mass_matrix": [[k32, k33], [k33, k4]],
         "forcing": [r[0] - k28, r[1] - k24],
-        "points": [([-p[0] - x19 + 0.45, x23], [x26, x29], [[x22, x21], [-x19, -x18]])],
-        "kinetic_energy": (1/2)*p[7]*(x26**2 + x29**2) + x0*(x30*x7**2 + x30*x8**2) + x1*((x24 + (1/2)*x25)**2 + (-x27 - 1/2*x28)**2) + (1/24)*x12**2*x6 + (1/24)*x13*x4,
-        "potential_energy": p[4]*p[8]*(-x20 - 1/2*x21) + p[8]*p[7]*x23 - 1/2*x14*x20,
+        "points": [([-p[0] - x26 + 0.45, x30], [x33, x36], [[x29, x28], [x37, -x25]])],
+        "kinetic_energy": (1/2)*p[7]*(x33**2 + x36**2) + x1*(x10**2*x38 + x12**2*x38) + (1/24)*x19**2*x9 + (1/24)*x20*x7 + x3*((x31 + (1/2)*x32)**2 + (-x34 - 1/2*x35)**2),
+        "potential_energy": p[4]*p[8]*(-x27 - 1/2*x28) + p[8]*p[7]*x30 - 1/2*x21*x27,
         "state_rates": [],
         "muscles": {},
         "equilibrium": [],
+        "forces_by_source": {'gravity': [-g18, -g16], 'velocity_products': [-c26, -c22], 'joint_limits': [0, 0], 'inputs': [r[2]*x29 + r[3]*x37 + r[0], r[1] + r[2]*x28 - r[3]*x25], 'muscles': []},
     }
 
 
@@ -168,6 +209,19 @@ def build_functions(parameter_values=None):
             f"muscle_{name}", [x, r], ["x", "r"], list(outputs.values()),
             [key.replace(".", "_") for key in outputs],
         )
+    sources = out["forces_by_source"]
+
+    def column(values):
+        return ca.vertcat(*values) if n else ca.SX(0, 1)
+
+    muscle_forces = (ca.horzcat(*[column(c) for c in sources["muscles"]]) if sources["muscles"]
+                     else ca.SX(n, 0))
+    functions["generalized_forces"] = function(
+        "generalized_forces", [x, r], ["x", "r"],
+        [column(sources["gravity"]), column(sources["velocity_products"]), muscle_forces,
+         column(sources["joint_limits"]), column(sources["inputs"])],
+        ["gravity", "velocity_products", "muscles", "joint_limits", "inputs"],
+    )
     if EQUILIBRIUM_STATES:
         functions["tendon_equilibrium"] = function(
             "tendon_equilibrium", [x, r], ["x", "r"], [ca.vertcat(*out["equilibrium"])], ["residual"]

@@ -29,7 +29,9 @@ def expressions(q, u, z, r, p):
 
     Returns the mass matrix M (nested lists), the forcing f (M u' = f), each named point's
     position, velocity and 2 x n Jacobian, the kinetic and potential energies, the muscle
-    states' rates, each muscle's outputs and the tendon-equilibrium residuals (N).
+    states' rates, each muscle's outputs, the tendon-equilibrium residuals (N) and the forcing
+    by source (N m per coordinate: gravity, velocity products, joint limits, inputs, and per
+    muscle its r F; they sum to f).
     """
     x0 = p[11]*p[12]*p[1]*ca.log(ca.exp((-p[13] + (-z[1] + z[0])/p[31])/p[12]) + 1)
     x1 = 1/p[34]
@@ -63,6 +65,7 @@ def expressions(q, u, z, r, p):
         "state_rates": [r[0], z[2], (x0 - x20)/p[32], r[2]],
         "muscles": {'compliant': {'activation': r[1], 'force_length': x15, 'force_velocity': x17, 'passive_stretch': p[1]*x19, 'thick_filament_compression': r[1]*p[1]*x12, 'contractile_force': x20, 'tendon_force': x0, 'path_length': z[0], 'path_velocity': r[0], 'fascicle_length': z[1], 'fascicle_velocity': z[2], 'force': x0}, 'rigid': {'activation': r[3], 'force_length': x6, 'force_velocity': x8, 'passive_stretch': p[33]*x9, 'thick_filament_compression': r[3]*p[33]*x3, 'contractile_force': x10, 'path_length': z[3], 'path_velocity': r[2], 'fascicle_length': x2, 'fascicle_velocity': r[2], 'force': x10}},
         "equilibrium": [-p[1]*ca.fmax(0, r[1]*(x12 + x15) + x18) + x0],
+        "forces_by_source": {'gravity': [], 'velocity_products': [], 'joint_limits': [], 'inputs': [], 'muscles': [[], []]},
     }
 
 
@@ -126,6 +129,19 @@ def build_functions(parameter_values=None):
             f"muscle_{name}", [x, r], ["x", "r"], list(outputs.values()),
             [key.replace(".", "_") for key in outputs],
         )
+    sources = out["forces_by_source"]
+
+    def column(values):
+        return ca.vertcat(*values) if n else ca.SX(0, 1)
+
+    muscle_forces = (ca.horzcat(*[column(c) for c in sources["muscles"]]) if sources["muscles"]
+                     else ca.SX(n, 0))
+    functions["generalized_forces"] = function(
+        "generalized_forces", [x, r], ["x", "r"],
+        [column(sources["gravity"]), column(sources["velocity_products"]), muscle_forces,
+         column(sources["joint_limits"]), column(sources["inputs"])],
+        ["gravity", "velocity_products", "muscles", "joint_limits", "inputs"],
+    )
     if EQUILIBRIUM_STATES:
         functions["tendon_equilibrium"] = function(
             "tendon_equilibrium", [x, r], ["x", "r"], [ca.vertcat(*out["equilibrium"])], ["residual"]

@@ -29,7 +29,9 @@ def expressions(q, u, z, r, p):
 
     Returns the mass matrix M (nested lists), the forcing f (M u' = f), each named point's
     position, velocity and 2 x n Jacobian, the kinetic and potential energies, the muscle
-    states' rates, each muscle's outputs and the tendon-equilibrium residuals (N).
+    states' rates, each muscle's outputs, the tendon-equilibrium residuals (N) and the forcing
+    by source (N m per coordinate: gravity, velocity products, joint limits, inputs, and per
+    muscle its r F; they sum to f).
     """
     x0 = 1/p[10]
     x1 = q[0] - 1.5707963267948966
@@ -103,64 +105,80 @@ def expressions(q, u, z, r, p):
     x69 = ca.if_else((x67 <= 0), (p[191] - x67)/(p[191] + x67*(p[192] + p[193]*x68)), (p[197] - x67*(p[194] + p[195]*x68 + p[196]*x62**2/p[176]**2))/(p[197] + x67))
     x70 = p[178]*p[179]*ca.log(ca.exp((-p[180] + x62/p[177])/p[179]) + 1) + p[181]*x67
     x71 = p[175]*ca.fmax(0, p[208]*(x63 + x65*x69) + x70)
-    x72 = (1/2)*p[2]
-    x73 = (1/2)*p[4]
-    x74 = p[1]**2
-    x75 = (1/4)*x74
-    x76 = p[2]*(p[3]**2 + x74)
-    x77 = p[5]**2
-    x78 = p[4]*(p[6]**2 + x77)
-    x79 = ca.cos(q[0])
-    x80 = ca.sin(q[0])
-    x81 = q[1] + q[0]
-    x82 = ca.cos(x81)
-    x83 = ca.sin(x81)
-    x84 = u[1] + u[0]
-    x85 = u[0]**2
-    x86 = p[8]*p[2]
-    k6 = -x80
+    x72 = p[4] + p[7]
+    x73 = (1/2)*p[2]
+    x74 = p[1]*x73
+    x75 = (1/2)*p[4]
+    x76 = p[5]*p[7] + p[5]*x75
+    x77 = p[1]**2
+    x78 = (1/4)*x77
+    x79 = p[2]*(p[3]**2 + x77)
+    x80 = p[5]**2
+    x81 = p[4]*(p[6]**2 + x80)
+    x82 = ca.cos(q[0])
+    x83 = -x82
+    x84 = ca.sin(q[0])
+    x85 = -x84
+    x86 = q[1] + q[0]
+    x87 = ca.cos(x86)
+    x88 = -x87
+    x89 = ca.sin(x86)
+    x90 = -x89
+    x91 = u[1] + u[0]
+    x92 = u[0]**2
+    x93 = p[8]*p[2]
+    k6 = x85
     k10 = p[1]*k6
-    k12 = -x83
-    k2 = p[5]*p[7] + p[5]*x73
+    k12 = x90
+    k2 = x76
     k18 = k12*k2
-    x87 = k10*k18
-    k11 = -x82
+    x94 = k10*k18
+    k11 = x88
     k17 = k11*k2
-    k5 = -x79
+    k5 = x83
     k9 = p[1]*k5
-    x88 = k17*k9
-    x89 = p[1]*x79
-    x90 = p[5]*x82
-    x91 = x89 + x90
-    x92 = p[1]*x80
-    x93 = p[5]*x83
-    x94 = x92 + x93
-    x95 = -x94
-    x96 = u[0]*x92
-    x97 = x84*x93
-    x98 = x96 + x97
-    x99 = u[0]*x89
-    x100 = x84*x90
-    x101 = -x100 - x99
-    x102 = x75*x85
-    x103 = -x7
-    x104 = -x18
-    x105 = -x30
-    x106 = -x42
-    muscle_force_0 = x11
-    muscle_force_1 = x22
-    muscle_force_2 = x35
-    muscle_force_3 = x47
-    muscle_force_4 = x59
+    x95 = k17*k9
     muscle_force_5 = x71
-    k0 = p[4] + p[7]
-    k1 = p[1]*x72
-    k3 = p[2]*x75 + (1/12)*x76
-    k4 = (1/4)*p[4]*x77 + p[7]*x77 + (1/12)*x78
+    x96 = muscle_force_5*p[206]
+    muscle_force_4 = x59
+    x97 = muscle_force_4*p[172]
+    muscle_force_1 = x22
+    x98 = muscle_force_1*p[73]
+    muscle_force_0 = x11
+    x99 = muscle_force_0*p[40]
+    x100 = p[207]*muscle_force_5
+    x101 = p[173]*muscle_force_4
+    muscle_force_3 = x47
+    x102 = p[139]*muscle_force_3
+    muscle_force_2 = x35
+    x103 = p[106]*muscle_force_2
+    x104 = p[1]*x82
+    x105 = p[5]*x87
+    x106 = x104 + x105
+    x107 = p[1]*x84
+    x108 = p[5]*x89
+    x109 = x107 + x108
+    x110 = -x109
+    x111 = u[0]*x107
+    x112 = x108*x91
+    x113 = x111 + x112
+    x114 = u[0]*x104
+    x115 = x105*x91
+    x116 = -x114 - x115
+    x117 = -x106
+    x118 = x78*x92
+    x119 = -x7
+    x120 = -x18
+    x121 = -x30
+    x122 = -x42
+    k0 = x72
+    k1 = x74
+    k3 = p[2]*x78 + (1/12)*x79
+    k4 = (1/4)*p[4]*x80 + p[7]*x80 + (1/12)*x81
     k7 = k1*k5
     k8 = k1*k6
-    k13 = x84
-    k14 = x85
+    k13 = x91
+    k14 = x92
     k15 = -k14*k9
     k16 = p[8] - k10*k14
     k19 = p[5]*k11
@@ -169,24 +187,55 @@ def expressions(q, u, z, r, p):
     k22 = -r[2] + k0*k15 - k17*k21
     k23 = -r[3] + k0*k16 - k18*k21
     k24 = r[2]*k20 - r[3]*k19 - k15*k18 + k16*k17
-    k25 = x85
+    k25 = x92
     k26 = k22 - k25*k7
-    k27 = k23 - k25*k8 + x86
+    k27 = k23 - k25*k8 + x93
     k28 = p[8]*k7 - k10*k22 + k23*k9 + k24
     k29 = p[2] + k0
     k30 = k0*k9 + k17 + k7
     k31 = k0*k10 + k18 + k8
-    k32 = k0*x74 + k3 + k4 + 2*x87 + 2*x88
-    k33 = k4 + x87 + x88
+    k32 = k0*x77 + k3 + k4 + 2*x94 + 2*x95
+    k33 = k4 + x94 + x95
+    g0 = x72
+    g1 = x74
+    g2 = x76
+    g5 = x83
+    g7 = g1*g5
+    g9 = p[1]*g5
+    g11 = x88
+    g13 = g11*g2
+    g15 = p[8]*g0
+    g16 = p[8]*g13
+    g18 = p[8]*g7 + g15*g9 + g16
+    c0 = x72
+    c2 = x76
+    c5 = x83
+    c6 = x85
+    c9 = p[1]*c5
+    c10 = p[1]*c6
+    c11 = x88
+    c12 = x90
+    c13 = x91
+    c14 = x92
+    c15 = -c14*c9
+    c16 = -c10*c14
+    c17 = c11*c2
+    c18 = c12*c2
+    c19 = c13**2
+    c20 = c0*c15 - c17*c19
+    c21 = c0*c16 - c18*c19
+    c22 = -c15*c18 + c16*c17
+    c26 = -c10*c20 + c21*c9 + c22
     return {
         "mass_matrix": [[k32, k33], [k33, k4]],
-        "forcing": [muscle_force_5*p[206] + muscle_force_4*p[172] + r[0] + muscle_force_1*p[73] + muscle_force_0*p[40] - k28, p[207]*muscle_force_5 + p[173]*muscle_force_4 + r[1] + p[139]*muscle_force_3 + p[106]*muscle_force_2 - k24],
-        "points": [([-p[0] - x91 + 0.45, x95], [x98, x101], [[x94, x93], [-x91, -x90]])],
-        "kinetic_energy": (1/2)*p[7]*(x101**2 + x98**2) + x72*(x102*x79**2 + x102*x80**2) + x73*((-1/2*x100 - x99)**2 + (x96 + (1/2)*x97)**2) + (1/24)*x76*x85 + (1/24)*x78*x84**2,
-        "potential_energy": p[4]*p[8]*(-x92 - 1/2*x93) + p[8]*p[7]*x95 - 1/2*x86*x92,
+        "forcing": [r[0] - k28 + x96 + x97 + x98 + x99, r[1] - k24 + x100 + x101 + x102 + x103],
+        "points": [([-p[0] - x106 + 0.45, x110], [x113, x116], [[x109, x108], [x117, -x105]])],
+        "kinetic_energy": (1/2)*p[7]*(x113**2 + x116**2) + x73*(x118*x82**2 + x118*x84**2) + x75*((x111 + (1/2)*x112)**2 + (-x114 - 1/2*x115)**2) + (1/24)*x79*x92 + (1/24)*x81*x91**2,
+        "potential_energy": p[4]*p[8]*(-x107 - 1/2*x108) + p[8]*p[7]*x110 - 1/2*x107*x93,
         "state_rates": [],
-        "muscles": {'shoulder_flexor': {'activation': p[41], 'force_length': x6, 'force_velocity': x9, 'passive_stretch': p[9]*x10, 'thick_filament_compression': p[41]*p[9]*x3, 'contractile_force': x11, 'path_length': x2, 'path_velocity': x103, 'fascicle_length': x2, 'fascicle_velocity': x103, 'force': x11, 'moment_arm.shoulder': p[40], 'torque.shoulder': p[40]*x11}, 'shoulder_extensor': {'activation': p[74], 'force_length': x17, 'force_velocity': x20, 'passive_stretch': p[42]*x21, 'thick_filament_compression': p[74]*p[42]*x14, 'contractile_force': x22, 'path_length': x13, 'path_velocity': x104, 'fascicle_length': x13, 'fascicle_velocity': x104, 'force': x22, 'moment_arm.shoulder': p[73], 'torque.shoulder': p[73]*x22}, 'elbow_flexor': {'activation': p[107], 'force_length': x29, 'force_velocity': x33, 'passive_stretch': p[75]*x34, 'thick_filament_compression': p[107]*p[75]*x27, 'contractile_force': x35, 'path_length': x26, 'path_velocity': x105, 'fascicle_length': x26, 'fascicle_velocity': x105, 'force': x35, 'moment_arm.elbow': p[106], 'torque.elbow': p[106]*x35}, 'elbow_extensor': {'activation': p[140], 'force_length': x41, 'force_velocity': x45, 'passive_stretch': p[108]*x46, 'thick_filament_compression': p[140]*p[108]*x39, 'contractile_force': x47, 'path_length': x38, 'path_velocity': x106, 'fascicle_length': x38, 'fascicle_velocity': x106, 'force': x47, 'moment_arm.elbow': p[139], 'torque.elbow': p[139]*x47}, 'biarticular_flexor': {'activation': p[174], 'force_length': x53, 'force_velocity': x57, 'passive_stretch': p[141]*x58, 'thick_filament_compression': p[174]*p[141]*x51, 'contractile_force': x59, 'path_length': x50, 'path_velocity': x54, 'fascicle_length': x50, 'fascicle_velocity': x54, 'force': x59, 'moment_arm.shoulder': p[172], 'torque.shoulder': p[172]*x59, 'moment_arm.elbow': p[173], 'torque.elbow': p[173]*x59}, 'biarticular_extensor': {'activation': p[208], 'force_length': x65, 'force_velocity': x69, 'passive_stretch': p[175]*x70, 'thick_filament_compression': p[208]*p[175]*x63, 'contractile_force': x71, 'path_length': x62, 'path_velocity': x66, 'fascicle_length': x62, 'fascicle_velocity': x66, 'force': x71, 'moment_arm.shoulder': p[206], 'torque.shoulder': p[206]*x71, 'moment_arm.elbow': p[207], 'torque.elbow': p[207]*x71}},
+        "muscles": {'shoulder_flexor': {'activation': p[41], 'force_length': x6, 'force_velocity': x9, 'passive_stretch': p[9]*x10, 'thick_filament_compression': p[41]*p[9]*x3, 'contractile_force': x11, 'path_length': x2, 'path_velocity': x119, 'fascicle_length': x2, 'fascicle_velocity': x119, 'force': x11, 'moment_arm.shoulder': p[40], 'torque.shoulder': p[40]*x11}, 'shoulder_extensor': {'activation': p[74], 'force_length': x17, 'force_velocity': x20, 'passive_stretch': p[42]*x21, 'thick_filament_compression': p[74]*p[42]*x14, 'contractile_force': x22, 'path_length': x13, 'path_velocity': x120, 'fascicle_length': x13, 'fascicle_velocity': x120, 'force': x22, 'moment_arm.shoulder': p[73], 'torque.shoulder': p[73]*x22}, 'elbow_flexor': {'activation': p[107], 'force_length': x29, 'force_velocity': x33, 'passive_stretch': p[75]*x34, 'thick_filament_compression': p[107]*p[75]*x27, 'contractile_force': x35, 'path_length': x26, 'path_velocity': x121, 'fascicle_length': x26, 'fascicle_velocity': x121, 'force': x35, 'moment_arm.elbow': p[106], 'torque.elbow': p[106]*x35}, 'elbow_extensor': {'activation': p[140], 'force_length': x41, 'force_velocity': x45, 'passive_stretch': p[108]*x46, 'thick_filament_compression': p[140]*p[108]*x39, 'contractile_force': x47, 'path_length': x38, 'path_velocity': x122, 'fascicle_length': x38, 'fascicle_velocity': x122, 'force': x47, 'moment_arm.elbow': p[139], 'torque.elbow': p[139]*x47}, 'biarticular_flexor': {'activation': p[174], 'force_length': x53, 'force_velocity': x57, 'passive_stretch': p[141]*x58, 'thick_filament_compression': p[174]*p[141]*x51, 'contractile_force': x59, 'path_length': x50, 'path_velocity': x54, 'fascicle_length': x50, 'fascicle_velocity': x54, 'force': x59, 'moment_arm.shoulder': p[172], 'torque.shoulder': p[172]*x59, 'moment_arm.elbow': p[173], 'torque.elbow': p[173]*x59}, 'biarticular_extensor': {'activation': p[208], 'force_length': x65, 'force_velocity': x69, 'passive_stretch': p[175]*x70, 'thick_filament_compression': p[208]*p[175]*x63, 'contractile_force': x71, 'path_length': x62, 'path_velocity': x66, 'fascicle_length': x62, 'fascicle_velocity': x66, 'force': x71, 'moment_arm.shoulder': p[206], 'torque.shoulder': p[206]*x71, 'moment_arm.elbow': p[207], 'torque.elbow': p[207]*x71}},
         "equilibrium": [],
+        "forces_by_source": {'gravity': [-g18, -g16], 'velocity_products': [-c26, -c22], 'joint_limits': [0, 0], 'inputs': [r[2]*x109 + r[3]*x117 + r[0], r[1] + r[2]*x108 - r[3]*x105], 'muscles': [[x99, 0], [x98, 0], [0, x103], [0, x102], [x97, x101], [x96, x100]]},
     }
 
 
@@ -250,6 +299,19 @@ def build_functions(parameter_values=None):
             f"muscle_{name}", [x, r], ["x", "r"], list(outputs.values()),
             [key.replace(".", "_") for key in outputs],
         )
+    sources = out["forces_by_source"]
+
+    def column(values):
+        return ca.vertcat(*values) if n else ca.SX(0, 1)
+
+    muscle_forces = (ca.horzcat(*[column(c) for c in sources["muscles"]]) if sources["muscles"]
+                     else ca.SX(n, 0))
+    functions["generalized_forces"] = function(
+        "generalized_forces", [x, r], ["x", "r"],
+        [column(sources["gravity"]), column(sources["velocity_products"]), muscle_forces,
+         column(sources["joint_limits"]), column(sources["inputs"])],
+        ["gravity", "velocity_products", "muscles", "joint_limits", "inputs"],
+    )
     if EQUILIBRIUM_STATES:
         functions["tendon_equilibrium"] = function(
             "tendon_equilibrium", [x, r], ["x", "r"], [ca.vertcat(*out["equilibrium"])], ["residual"]

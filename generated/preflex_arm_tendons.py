@@ -29,7 +29,9 @@ def expressions(q, u, z, r, p):
 
     Returns the mass matrix M (nested lists), the forcing f (M u' = f), each named point's
     position, velocity and 2 x n Jacobian, the kinetic and potential energies, the muscle
-    states' rates, each muscle's outputs and the tendon-equilibrium residuals (N).
+    states' rates, each muscle's outputs, the tendon-equilibrium residuals (N) and the forcing
+    by source (N m per coordinate: gravity, velocity products, joint limits, inputs, and per
+    muscle its r F; they sum to f).
     """
     x0 = q[0] - 1.5707963267948966
     x1 = p[40]*x0
@@ -45,120 +47,136 @@ def expressions(q, u, z, r, p):
     x11 = p[159]*p[160]*p[149]*ca.log(ca.exp((-p[161] + (-z[8] - x10)/p[182])/p[160]) + 1)
     x12 = p[217]*x5 - p[215] + p[216]*x0
     x13 = p[195]*p[196]*p[185]*ca.log(ca.exp((-p[197] + (-z[10] - x12)/p[218])/p[196]) + 1)
-    x14 = (1/2)*p[2]
-    x15 = (1/2)*p[4]
-    x16 = p[1]**2
-    x17 = (1/4)*x16
-    x18 = p[2]*(p[3]**2 + x16)
-    x19 = p[5]**2
-    x20 = p[4]*(p[6]**2 + x19)
-    x21 = ca.cos(q[0])
-    x22 = ca.sin(q[0])
-    x23 = q[1] + q[0]
-    x24 = ca.cos(x23)
-    x25 = ca.sin(x23)
-    x26 = u[1] + u[0]
-    x27 = u[0]**2
-    x28 = p[8]*p[2]
-    k6 = -x22
+    x14 = p[4] + p[7]
+    x15 = (1/2)*p[2]
+    x16 = p[1]*x15
+    x17 = (1/2)*p[4]
+    x18 = p[5]*p[7] + p[5]*x17
+    x19 = p[1]**2
+    x20 = (1/4)*x19
+    x21 = p[2]*(p[3]**2 + x19)
+    x22 = p[5]**2
+    x23 = p[4]*(p[6]**2 + x22)
+    x24 = ca.cos(q[0])
+    x25 = -x24
+    x26 = ca.sin(q[0])
+    x27 = -x26
+    x28 = q[1] + q[0]
+    x29 = ca.cos(x28)
+    x30 = -x29
+    x31 = ca.sin(x28)
+    x32 = -x31
+    x33 = u[1] + u[0]
+    x34 = u[0]**2
+    x35 = p[8]*p[2]
+    k6 = x27
     k10 = p[1]*k6
-    k12 = -x25
-    k2 = p[5]*p[7] + p[5]*x15
+    k12 = x32
+    k2 = x18
     k18 = k12*k2
-    x29 = k10*k18
-    k11 = -x24
+    x36 = k10*k18
+    k11 = x30
     k17 = k11*k2
-    k5 = -x21
+    k5 = x25
     k9 = p[1]*k5
-    x30 = k17*k9
-    x31 = p[1]*x21
-    x32 = p[5]*x24
-    x33 = x31 + x32
-    x34 = p[1]*x22
-    x35 = p[5]*x25
-    x36 = x34 + x35
-    x37 = -x36
-    x38 = u[0]*x34
-    x39 = x26*x35
-    x40 = x38 + x39
-    x41 = u[0]*x31
-    x42 = x26*x32
-    x43 = -x41 - x42
-    x44 = x17*x27
-    x45 = 1/p[10]
-    x46 = ca.fmin(0, p[16]*(ca.exp(p[17]*(-p[18] + z[0]*x45)) - 1))
-    x47 = z[0]*x45
-    x48 = ca.fabs((x47**p[22] - 1)/p[23])
-    x49 = ca.exp(-ca.if_else((x48 == 0), 0, x48**p[24]))
-    x50 = z[1]*x45
-    x51 = ca.if_else((x50 <= 0), (p[25] - x50)/(p[25] + x50*(p[26] + p[27]*x47)), (p[31] - x50*(p[28] + p[29]*x47 + p[30]*z[0]**2/p[10]**2))/(p[31] + x50))
-    x52 = p[12]*p[13]*ca.log(ca.exp((-p[14] + z[0]/p[11])/p[13]) + 1)
-    x53 = p[15]*x50 + x52
-    x54 = p[9]*ca.fmax(0, p[42]*(x46 + x49*x51) + x53)
-    x55 = 1/p[45]
-    x56 = ca.fmin(0, p[51]*(ca.exp(p[52]*(-p[53] + z[2]*x55)) - 1))
-    x57 = z[2]*x55
-    x58 = ca.fabs((x57**p[57] - 1)/p[58])
-    x59 = ca.exp(-ca.if_else((x58 == 0), 0, x58**p[59]))
-    x60 = z[3]*x55
-    x61 = ca.if_else((x60 <= 0), (p[60] - x60)/(p[60] + x60*(p[61] + p[62]*x57)), (p[66] - x60*(p[63] + p[64]*x57 + p[65]*z[2]**2/p[45]**2))/(p[66] + x60))
-    x62 = p[47]*p[48]*ca.log(ca.exp((-p[49] + z[2]/p[46])/p[48]) + 1)
-    x63 = p[50]*x60 + x62
-    x64 = p[44]*ca.fmax(0, p[77]*(x56 + x59*x61) + x63)
-    x65 = 1/p[80]
-    x66 = ca.fmin(0, p[86]*(ca.exp(p[87]*(-p[88] + z[4]*x65)) - 1))
-    x67 = z[4]*x65
-    x68 = ca.fabs((x67**p[92] - 1)/p[93])
-    x69 = ca.exp(-ca.if_else((x68 == 0), 0, x68**p[94]))
-    x70 = z[5]*x65
-    x71 = ca.if_else((x70 <= 0), (p[95] - x70)/(p[95] + x70*(p[96] + p[97]*x67)), (p[101] - x70*(p[98] + p[99]*x67 + p[100]*z[4]**2/p[80]**2))/(p[101] + x70))
-    x72 = p[82]*p[83]*ca.log(ca.exp((-p[84] + z[4]/p[81])/p[83]) + 1)
-    x73 = p[85]*x70 + x72
-    x74 = p[79]*ca.fmax(0, p[112]*(x66 + x69*x71) + x73)
-    x75 = 1/p[115]
-    x76 = ca.fmin(0, p[121]*(ca.exp(p[122]*(-p[123] + z[6]*x75)) - 1))
-    x77 = z[6]*x75
-    x78 = ca.fabs((x77**p[127] - 1)/p[128])
-    x79 = ca.exp(-ca.if_else((x78 == 0), 0, x78**p[129]))
-    x80 = z[7]*x75
-    x81 = ca.if_else((x80 <= 0), (p[130] - x80)/(p[130] + x80*(p[131] + p[132]*x77)), (p[136] - x80*(p[133] + p[134]*x77 + p[135]*z[6]**2/p[115]**2))/(p[136] + x80))
-    x82 = p[117]*p[118]*ca.log(ca.exp((-p[119] + z[6]/p[116])/p[118]) + 1)
-    x83 = p[120]*x80 + x82
-    x84 = p[114]*ca.fmax(0, p[147]*(x76 + x79*x81) + x83)
-    x85 = 1/p[150]
-    x86 = ca.fmin(0, p[156]*(ca.exp(p[157]*(-p[158] + z[8]*x85)) - 1))
-    x87 = z[8]*x85
-    x88 = ca.fabs((x87**p[162] - 1)/p[163])
-    x89 = ca.exp(-ca.if_else((x88 == 0), 0, x88**p[164]))
-    x90 = z[9]*x85
-    x91 = ca.if_else((x90 <= 0), (p[165] - x90)/(p[165] + x90*(p[166] + p[167]*x87)), (p[171] - x90*(p[168] + p[169]*x87 + p[170]*z[8]**2/p[150]**2))/(p[171] + x90))
-    x92 = p[152]*p[153]*ca.log(ca.exp((-p[154] + z[8]/p[151])/p[153]) + 1)
-    x93 = p[155]*x90 + x92
-    x94 = p[149]*ca.fmax(0, p[183]*(x86 + x89*x91) + x93)
-    x95 = 1/p[186]
-    x96 = ca.fmin(0, p[192]*(ca.exp(p[193]*(-p[194] + z[10]*x95)) - 1))
-    x97 = z[10]*x95
-    x98 = ca.fabs((x97**p[198] - 1)/p[199])
-    x99 = ca.exp(-ca.if_else((x98 == 0), 0, x98**p[200]))
-    x100 = z[11]*x95
-    x101 = ca.if_else((x100 <= 0), (p[201] - x100)/(p[201] + x100*(p[202] + p[203]*x97)), (p[207] - x100*(p[204] + p[205]*x97 + p[206]*z[10]**2/p[186]**2))/(p[207] + x100))
-    x102 = p[188]*p[189]*ca.log(ca.exp((-p[190] + z[10]/p[187])/p[189]) + 1)
-    x103 = p[191]*x100 + x102
-    x104 = p[185]*ca.fmax(0, p[219]*(x101*x99 + x96) + x103)
-    muscle_force_0 = x2
-    muscle_force_1 = x4
-    muscle_force_2 = x7
-    muscle_force_3 = x9
-    muscle_force_4 = x11
+    x37 = k17*k9
     muscle_force_5 = x13
-    k0 = p[4] + p[7]
-    k1 = p[1]*x14
-    k3 = p[2]*x17 + (1/12)*x18
-    k4 = (1/4)*p[4]*x19 + p[7]*x19 + (1/12)*x20
+    x38 = muscle_force_5*p[216]
+    muscle_force_4 = x11
+    x39 = muscle_force_4*p[180]
+    muscle_force_1 = x4
+    x40 = muscle_force_1*p[75]
+    muscle_force_0 = x2
+    x41 = muscle_force_0*p[40]
+    x42 = p[217]*muscle_force_5
+    x43 = p[181]*muscle_force_4
+    muscle_force_3 = x9
+    x44 = p[145]*muscle_force_3
+    muscle_force_2 = x7
+    x45 = p[110]*muscle_force_2
+    x46 = p[1]*x24
+    x47 = p[5]*x29
+    x48 = x46 + x47
+    x49 = p[1]*x26
+    x50 = p[5]*x31
+    x51 = x49 + x50
+    x52 = -x51
+    x53 = u[0]*x49
+    x54 = x33*x50
+    x55 = x53 + x54
+    x56 = u[0]*x46
+    x57 = x33*x47
+    x58 = -x56 - x57
+    x59 = -x48
+    x60 = x20*x34
+    x61 = 1/p[10]
+    x62 = ca.fmin(0, p[16]*(ca.exp(p[17]*(-p[18] + z[0]*x61)) - 1))
+    x63 = z[0]*x61
+    x64 = ca.fabs((x63**p[22] - 1)/p[23])
+    x65 = ca.exp(-ca.if_else((x64 == 0), 0, x64**p[24]))
+    x66 = z[1]*x61
+    x67 = ca.if_else((x66 <= 0), (p[25] - x66)/(p[25] + x66*(p[26] + p[27]*x63)), (p[31] - x66*(p[28] + p[29]*x63 + p[30]*z[0]**2/p[10]**2))/(p[31] + x66))
+    x68 = p[12]*p[13]*ca.log(ca.exp((-p[14] + z[0]/p[11])/p[13]) + 1)
+    x69 = p[15]*x66 + x68
+    x70 = p[9]*ca.fmax(0, p[42]*(x62 + x65*x67) + x69)
+    x71 = 1/p[45]
+    x72 = ca.fmin(0, p[51]*(ca.exp(p[52]*(-p[53] + z[2]*x71)) - 1))
+    x73 = z[2]*x71
+    x74 = ca.fabs((x73**p[57] - 1)/p[58])
+    x75 = ca.exp(-ca.if_else((x74 == 0), 0, x74**p[59]))
+    x76 = z[3]*x71
+    x77 = ca.if_else((x76 <= 0), (p[60] - x76)/(p[60] + x76*(p[61] + p[62]*x73)), (p[66] - x76*(p[63] + p[64]*x73 + p[65]*z[2]**2/p[45]**2))/(p[66] + x76))
+    x78 = p[47]*p[48]*ca.log(ca.exp((-p[49] + z[2]/p[46])/p[48]) + 1)
+    x79 = p[50]*x76 + x78
+    x80 = p[44]*ca.fmax(0, p[77]*(x72 + x75*x77) + x79)
+    x81 = 1/p[80]
+    x82 = ca.fmin(0, p[86]*(ca.exp(p[87]*(-p[88] + z[4]*x81)) - 1))
+    x83 = z[4]*x81
+    x84 = ca.fabs((x83**p[92] - 1)/p[93])
+    x85 = ca.exp(-ca.if_else((x84 == 0), 0, x84**p[94]))
+    x86 = z[5]*x81
+    x87 = ca.if_else((x86 <= 0), (p[95] - x86)/(p[95] + x86*(p[96] + p[97]*x83)), (p[101] - x86*(p[98] + p[99]*x83 + p[100]*z[4]**2/p[80]**2))/(p[101] + x86))
+    x88 = p[82]*p[83]*ca.log(ca.exp((-p[84] + z[4]/p[81])/p[83]) + 1)
+    x89 = p[85]*x86 + x88
+    x90 = p[79]*ca.fmax(0, p[112]*(x82 + x85*x87) + x89)
+    x91 = 1/p[115]
+    x92 = ca.fmin(0, p[121]*(ca.exp(p[122]*(-p[123] + z[6]*x91)) - 1))
+    x93 = z[6]*x91
+    x94 = ca.fabs((x93**p[127] - 1)/p[128])
+    x95 = ca.exp(-ca.if_else((x94 == 0), 0, x94**p[129]))
+    x96 = z[7]*x91
+    x97 = ca.if_else((x96 <= 0), (p[130] - x96)/(p[130] + x96*(p[131] + p[132]*x93)), (p[136] - x96*(p[133] + p[134]*x93 + p[135]*z[6]**2/p[115]**2))/(p[136] + x96))
+    x98 = p[117]*p[118]*ca.log(ca.exp((-p[119] + z[6]/p[116])/p[118]) + 1)
+    x99 = p[120]*x96 + x98
+    x100 = p[114]*ca.fmax(0, p[147]*(x92 + x95*x97) + x99)
+    x101 = 1/p[150]
+    x102 = ca.fmin(0, p[156]*(ca.exp(p[157]*(-p[158] + z[8]*x101)) - 1))
+    x103 = z[8]*x101
+    x104 = ca.fabs((x103**p[162] - 1)/p[163])
+    x105 = ca.exp(-ca.if_else((x104 == 0), 0, x104**p[164]))
+    x106 = z[9]*x101
+    x107 = ca.if_else((x106 <= 0), (p[165] - x106)/(p[165] + x106*(p[166] + p[167]*x103)), (p[171] - x106*(p[168] + p[169]*x103 + p[170]*z[8]**2/p[150]**2))/(p[171] + x106))
+    x108 = p[152]*p[153]*ca.log(ca.exp((-p[154] + z[8]/p[151])/p[153]) + 1)
+    x109 = p[155]*x106 + x108
+    x110 = p[149]*ca.fmax(0, p[183]*(x102 + x105*x107) + x109)
+    x111 = 1/p[186]
+    x112 = ca.fmin(0, p[192]*(ca.exp(p[193]*(-p[194] + z[10]*x111)) - 1))
+    x113 = z[10]*x111
+    x114 = ca.fabs((x113**p[198] - 1)/p[199])
+    x115 = ca.exp(-ca.if_else((x114 == 0), 0, x114**p[200]))
+    x116 = z[11]*x111
+    x117 = ca.if_else((x116 <= 0), (p[201] - x116)/(p[201] + x116*(p[202] + p[203]*x113)), (p[207] - x116*(p[204] + p[205]*x113 + p[206]*z[10]**2/p[186]**2))/(p[207] + x116))
+    x118 = p[188]*p[189]*ca.log(ca.exp((-p[190] + z[10]/p[187])/p[189]) + 1)
+    x119 = p[191]*x116 + x118
+    x120 = p[185]*ca.fmax(0, p[219]*(x112 + x115*x117) + x119)
+    k0 = x14
+    k1 = x16
+    k3 = p[2]*x20 + (1/12)*x21
+    k4 = (1/4)*p[4]*x22 + p[7]*x22 + (1/12)*x23
     k7 = k1*k5
     k8 = k1*k6
-    k13 = x26
-    k14 = x27
+    k13 = x33
+    k14 = x34
     k15 = -k14*k9
     k16 = p[8] - k10*k14
     k19 = p[5]*k11
@@ -167,24 +185,55 @@ def expressions(q, u, z, r, p):
     k22 = -r[2] + k0*k15 - k17*k21
     k23 = -r[3] + k0*k16 - k18*k21
     k24 = r[2]*k20 - r[3]*k19 - k15*k18 + k16*k17
-    k25 = x27
+    k25 = x34
     k26 = k22 - k25*k7
-    k27 = k23 - k25*k8 + x28
+    k27 = k23 - k25*k8 + x35
     k28 = p[8]*k7 - k10*k22 + k23*k9 + k24
     k29 = p[2] + k0
     k30 = k0*k9 + k17 + k7
     k31 = k0*k10 + k18 + k8
-    k32 = k0*x16 + k3 + k4 + 2*x29 + 2*x30
-    k33 = k4 + x29 + x30
+    k32 = k0*x19 + k3 + k4 + 2*x36 + 2*x37
+    k33 = k4 + x36 + x37
+    g0 = x14
+    g1 = x16
+    g2 = x18
+    g5 = x25
+    g7 = g1*g5
+    g9 = p[1]*g5
+    g11 = x30
+    g13 = g11*g2
+    g15 = p[8]*g0
+    g16 = p[8]*g13
+    g18 = p[8]*g7 + g15*g9 + g16
+    c0 = x14
+    c2 = x18
+    c5 = x25
+    c6 = x27
+    c9 = p[1]*c5
+    c10 = p[1]*c6
+    c11 = x30
+    c12 = x32
+    c13 = x33
+    c14 = x34
+    c15 = -c14*c9
+    c16 = -c10*c14
+    c17 = c11*c2
+    c18 = c12*c2
+    c19 = c13**2
+    c20 = c0*c15 - c17*c19
+    c21 = c0*c16 - c18*c19
+    c22 = -c15*c18 + c16*c17
+    c26 = -c10*c20 + c21*c9 + c22
     return {
         "mass_matrix": [[k32, k33], [k33, k4]],
-        "forcing": [muscle_force_5*p[216] + muscle_force_4*p[180] + r[0] + muscle_force_1*p[75] + muscle_force_0*p[40] - k28, p[217]*muscle_force_5 + p[181]*muscle_force_4 + r[1] + p[145]*muscle_force_3 + p[110]*muscle_force_2 - k24],
-        "points": [([-p[0] - x33 + 0.45, x37], [x40, x43], [[x36, x35], [-x33, -x32]])],
-        "kinetic_energy": (1/2)*p[7]*(x40**2 + x43**2) + x14*(x21**2*x44 + x22**2*x44) + x15*((x38 + (1/2)*x39)**2 + (-x41 - 1/2*x42)**2) + (1/24)*x18*x27 + (1/24)*x20*x26**2,
-        "potential_energy": p[4]*p[8]*(-x34 - 1/2*x35) + p[8]*p[7]*x37 - 1/2*x28*x34,
-        "state_rates": [z[1], (x2 - x54)/p[43], z[3], (x4 - x64)/p[78], z[5], (x7 - x74)/p[113], z[7], (-x84 + x9)/p[148], z[9], (x11 - x94)/p[184], z[11], (-x104 + x13)/p[220]],
-        "muscles": {'shoulder_flexor': {'activation': p[42], 'force_length': x49, 'force_velocity': x51, 'passive_stretch': p[9]*x53, 'thick_filament_compression': p[42]*p[9]*x46, 'contractile_force': x54, 'tendon_force': x2, 'path_length': p[39] - x1, 'path_velocity': -p[40]*u[0], 'fascicle_length': z[0], 'fascicle_velocity': z[1], 'force': x2, 'moment_arm.shoulder': p[40], 'torque.shoulder': p[40]*x2}, 'shoulder_extensor': {'activation': p[77], 'force_length': x59, 'force_velocity': x61, 'passive_stretch': p[44]*x63, 'thick_filament_compression': p[77]*p[44]*x56, 'contractile_force': x64, 'tendon_force': x4, 'path_length': p[74] - x3, 'path_velocity': -p[75]*u[0], 'fascicle_length': z[2], 'fascicle_velocity': z[3], 'force': x4, 'moment_arm.shoulder': p[75], 'torque.shoulder': p[75]*x4}, 'elbow_flexor': {'activation': p[112], 'force_length': x69, 'force_velocity': x71, 'passive_stretch': p[79]*x73, 'thick_filament_compression': p[112]*p[79]*x66, 'contractile_force': x74, 'tendon_force': x7, 'path_length': -x6, 'path_velocity': -p[110]*u[1], 'fascicle_length': z[4], 'fascicle_velocity': z[5], 'force': x7, 'moment_arm.elbow': p[110], 'torque.elbow': p[110]*x7}, 'elbow_extensor': {'activation': p[147], 'force_length': x79, 'force_velocity': x81, 'passive_stretch': p[114]*x83, 'thick_filament_compression': p[147]*p[114]*x76, 'contractile_force': x84, 'tendon_force': x9, 'path_length': -x8, 'path_velocity': -p[145]*u[1], 'fascicle_length': z[6], 'fascicle_velocity': z[7], 'force': x9, 'moment_arm.elbow': p[145], 'torque.elbow': p[145]*x9}, 'biarticular_flexor': {'activation': p[183], 'force_length': x89, 'force_velocity': x91, 'passive_stretch': p[149]*x93, 'thick_filament_compression': p[183]*p[149]*x86, 'contractile_force': x94, 'tendon_force': x11, 'path_length': -x10, 'path_velocity': -p[181]*u[1] - p[180]*u[0], 'fascicle_length': z[8], 'fascicle_velocity': z[9], 'force': x11, 'moment_arm.shoulder': p[180], 'torque.shoulder': p[180]*x11, 'moment_arm.elbow': p[181], 'torque.elbow': p[181]*x11}, 'biarticular_extensor': {'activation': p[219], 'force_length': x99, 'force_velocity': x101, 'passive_stretch': p[185]*x103, 'thick_filament_compression': p[219]*p[185]*x96, 'contractile_force': x104, 'tendon_force': x13, 'path_length': -x12, 'path_velocity': -p[217]*u[1] - p[216]*u[0], 'fascicle_length': z[10], 'fascicle_velocity': z[11], 'force': x13, 'moment_arm.shoulder': p[216], 'torque.shoulder': p[216]*x13, 'moment_arm.elbow': p[217], 'torque.elbow': p[217]*x13}},
-        "equilibrium": [-p[9]*ca.fmax(0, p[42]*(x46 + x49) + x52) + x2, -p[44]*ca.fmax(0, p[77]*(x56 + x59) + x62) + x4, -p[79]*ca.fmax(0, p[112]*(x66 + x69) + x72) + x7, -p[114]*ca.fmax(0, p[147]*(x76 + x79) + x82) + x9, -p[149]*ca.fmax(0, p[183]*(x86 + x89) + x92) + x11, -p[185]*ca.fmax(0, p[219]*(x96 + x99) + x102) + x13],
+        "forcing": [r[0] - k28 + x38 + x39 + x40 + x41, r[1] - k24 + x42 + x43 + x44 + x45],
+        "points": [([-p[0] - x48 + 0.45, x52], [x55, x58], [[x51, x50], [x59, -x47]])],
+        "kinetic_energy": (1/2)*p[7]*(x55**2 + x58**2) + x15*(x24**2*x60 + x26**2*x60) + x17*((x53 + (1/2)*x54)**2 + (-x56 - 1/2*x57)**2) + (1/24)*x21*x34 + (1/24)*x23*x33**2,
+        "potential_energy": p[4]*p[8]*(-x49 - 1/2*x50) + p[8]*p[7]*x52 - 1/2*x35*x49,
+        "state_rates": [z[1], (x2 - x70)/p[43], z[3], (x4 - x80)/p[78], z[5], (x7 - x90)/p[113], z[7], (-x100 + x9)/p[148], z[9], (x11 - x110)/p[184], z[11], (-x120 + x13)/p[220]],
+        "muscles": {'shoulder_flexor': {'activation': p[42], 'force_length': x65, 'force_velocity': x67, 'passive_stretch': p[9]*x69, 'thick_filament_compression': p[42]*p[9]*x62, 'contractile_force': x70, 'tendon_force': x2, 'path_length': p[39] - x1, 'path_velocity': -p[40]*u[0], 'fascicle_length': z[0], 'fascicle_velocity': z[1], 'force': x2, 'moment_arm.shoulder': p[40], 'torque.shoulder': p[40]*x2}, 'shoulder_extensor': {'activation': p[77], 'force_length': x75, 'force_velocity': x77, 'passive_stretch': p[44]*x79, 'thick_filament_compression': p[77]*p[44]*x72, 'contractile_force': x80, 'tendon_force': x4, 'path_length': p[74] - x3, 'path_velocity': -p[75]*u[0], 'fascicle_length': z[2], 'fascicle_velocity': z[3], 'force': x4, 'moment_arm.shoulder': p[75], 'torque.shoulder': p[75]*x4}, 'elbow_flexor': {'activation': p[112], 'force_length': x85, 'force_velocity': x87, 'passive_stretch': p[79]*x89, 'thick_filament_compression': p[112]*p[79]*x82, 'contractile_force': x90, 'tendon_force': x7, 'path_length': -x6, 'path_velocity': -p[110]*u[1], 'fascicle_length': z[4], 'fascicle_velocity': z[5], 'force': x7, 'moment_arm.elbow': p[110], 'torque.elbow': p[110]*x7}, 'elbow_extensor': {'activation': p[147], 'force_length': x95, 'force_velocity': x97, 'passive_stretch': p[114]*x99, 'thick_filament_compression': p[147]*p[114]*x92, 'contractile_force': x100, 'tendon_force': x9, 'path_length': -x8, 'path_velocity': -p[145]*u[1], 'fascicle_length': z[6], 'fascicle_velocity': z[7], 'force': x9, 'moment_arm.elbow': p[145], 'torque.elbow': p[145]*x9}, 'biarticular_flexor': {'activation': p[183], 'force_length': x105, 'force_velocity': x107, 'passive_stretch': p[149]*x109, 'thick_filament_compression': p[183]*p[149]*x102, 'contractile_force': x110, 'tendon_force': x11, 'path_length': -x10, 'path_velocity': -p[181]*u[1] - p[180]*u[0], 'fascicle_length': z[8], 'fascicle_velocity': z[9], 'force': x11, 'moment_arm.shoulder': p[180], 'torque.shoulder': p[180]*x11, 'moment_arm.elbow': p[181], 'torque.elbow': p[181]*x11}, 'biarticular_extensor': {'activation': p[219], 'force_length': x115, 'force_velocity': x117, 'passive_stretch': p[185]*x119, 'thick_filament_compression': p[219]*p[185]*x112, 'contractile_force': x120, 'tendon_force': x13, 'path_length': -x12, 'path_velocity': -p[217]*u[1] - p[216]*u[0], 'fascicle_length': z[10], 'fascicle_velocity': z[11], 'force': x13, 'moment_arm.shoulder': p[216], 'torque.shoulder': p[216]*x13, 'moment_arm.elbow': p[217], 'torque.elbow': p[217]*x13}},
+        "equilibrium": [-p[9]*ca.fmax(0, p[42]*(x62 + x65) + x68) + x2, -p[44]*ca.fmax(0, p[77]*(x72 + x75) + x78) + x4, -p[79]*ca.fmax(0, p[112]*(x82 + x85) + x88) + x7, -p[114]*ca.fmax(0, p[147]*(x92 + x95) + x98) + x9, -p[149]*ca.fmax(0, p[183]*(x102 + x105) + x108) + x11, -p[185]*ca.fmax(0, p[219]*(x112 + x115) + x118) + x13],
+        "forces_by_source": {'gravity': [-g18, -g16], 'velocity_products': [-c26, -c22], 'joint_limits': [0, 0], 'inputs': [r[2]*x51 + r[3]*x59 + r[0], r[1] + r[2]*x50 - r[3]*x47], 'muscles': [[x41, 0], [x40, 0], [0, x45], [0, x44], [x39, x43], [x38, x42]]},
     }
 
 
@@ -248,6 +297,19 @@ def build_functions(parameter_values=None):
             f"muscle_{name}", [x, r], ["x", "r"], list(outputs.values()),
             [key.replace(".", "_") for key in outputs],
         )
+    sources = out["forces_by_source"]
+
+    def column(values):
+        return ca.vertcat(*values) if n else ca.SX(0, 1)
+
+    muscle_forces = (ca.horzcat(*[column(c) for c in sources["muscles"]]) if sources["muscles"]
+                     else ca.SX(n, 0))
+    functions["generalized_forces"] = function(
+        "generalized_forces", [x, r], ["x", "r"],
+        [column(sources["gravity"]), column(sources["velocity_products"]), muscle_forces,
+         column(sources["joint_limits"]), column(sources["inputs"])],
+        ["gravity", "velocity_products", "muscles", "joint_limits", "inputs"],
+    )
     if EQUILIBRIUM_STATES:
         functions["tendon_equilibrium"] = function(
             "tendon_equilibrium", [x, r], ["x", "r"], [ca.vertcat(*out["equilibrium"])], ["residual"]

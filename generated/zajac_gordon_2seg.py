@@ -29,35 +29,43 @@ def expressions(q, u, z, r, p):
 
     Returns the mass matrix M (nested lists), the forcing f (M u' = f), each named point's
     position, velocity and 2 x n Jacobian, the kinetic and potential energies, the muscle
-    states' rates, each muscle's outputs and the tendon-equilibrium residuals (N).
+    states' rates, each muscle's outputs, the tendon-equilibrium residuals (N) and the forcing
+    by source (N m per coordinate: gravity, velocity products, joint limits, inputs, and per
+    muscle its r F; they sum to f).
     """
-    x0 = p[4]**2
-    x1 = ca.cos(q[0])
-    x2 = ca.sin(q[0])
-    x3 = u[0]**2
-    x4 = p[2]*p[6]
-    x5 = p[3]*x1
+    x0 = p[4]*p[2]
+    x1 = p[4]**2
+    x2 = ca.cos(q[0])
+    x3 = ca.sin(q[0])
+    x4 = u[0]**2
+    x5 = p[2]*p[6]
     x6 = p[3]*x2
-    x7 = x0*x3
-    k0 = p[4]*p[2]
-    k1 = p[5] + p[2]*x0
-    k2 = x1
-    k3 = x2
+    x7 = p[3]*x3
+    x8 = x1*x4
+    k0 = x0
+    k1 = p[5] + p[2]*x1
+    k2 = x2
+    k3 = x3
     k4 = k0*k2
     k5 = k0*k3
-    k6 = x3
+    k6 = x4
     k7 = -k4*k6
-    k8 = -k5*k6 + x4
+    k8 = -k5*k6 + x5
     k9 = p[6]*k4
+    g0 = x0
+    g2 = x2
+    g4 = g0*g2
+    g7 = p[6]*g4
     return {
         "mass_matrix": [[k1]],
         "forcing": [r[0] - k9],
-        "points": [([p[0] + x5, p[1] + x6], [-u[0]*x6, u[0]*x5], [[-x6], [x5]])],
-        "kinetic_energy": (1/2)*p[5]*x3 + (1/2)*p[2]*(x1**2*x7 + x2**2*x7),
-        "potential_energy": x4*(p[1] + p[4]*x2),
+        "points": [([p[0] + x6, p[1] + x7], [-u[0]*x7, u[0]*x6], [[-x7], [x6]])],
+        "kinetic_energy": (1/2)*p[5]*x4 + (1/2)*p[2]*(x2**2*x8 + x3**2*x8),
+        "potential_energy": x5*(p[1] + p[4]*x3),
         "state_rates": [],
         "muscles": {},
         "equilibrium": [],
+        "forces_by_source": {'gravity': [-g7], 'velocity_products': [0], 'joint_limits': [0], 'inputs': [r[0]], 'muscles': []},
     }
 
 
@@ -121,6 +129,19 @@ def build_functions(parameter_values=None):
             f"muscle_{name}", [x, r], ["x", "r"], list(outputs.values()),
             [key.replace(".", "_") for key in outputs],
         )
+    sources = out["forces_by_source"]
+
+    def column(values):
+        return ca.vertcat(*values) if n else ca.SX(0, 1)
+
+    muscle_forces = (ca.horzcat(*[column(c) for c in sources["muscles"]]) if sources["muscles"]
+                     else ca.SX(n, 0))
+    functions["generalized_forces"] = function(
+        "generalized_forces", [x, r], ["x", "r"],
+        [column(sources["gravity"]), column(sources["velocity_products"]), muscle_forces,
+         column(sources["joint_limits"]), column(sources["inputs"])],
+        ["gravity", "velocity_products", "muscles", "joint_limits", "inputs"],
+    )
     if EQUILIBRIUM_STATES:
         functions["tendon_equilibrium"] = function(
             "tendon_equilibrium", [x, r], ["x", "r"], [ca.vertcat(*out["equilibrium"])], ["residual"]

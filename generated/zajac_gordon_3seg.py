@@ -29,69 +29,103 @@ def expressions(q, u, z, r, p):
 
     Returns the mass matrix M (nested lists), the forcing f (M u' = f), each named point's
     position, velocity and 2 x n Jacobian, the kinetic and potential energies, the muscle
-    states' rates, each muscle's outputs and the tendon-equilibrium residuals (N).
+    states' rates, each muscle's outputs, the tendon-equilibrium residuals (N) and the forcing
+    by source (N m per coordinate: gravity, velocity products, joint limits, inputs, and per
+    muscle its r F; they sum to f).
     """
-    x0 = p[4]**2
-    x1 = ca.cos(q[0])
-    x2 = ca.sin(q[0])
-    x3 = q[0] + q[1]
-    x4 = ca.cos(x3)
-    x5 = ca.sin(x3)
-    x6 = u[0] + u[1]
-    x7 = u[0]**2
-    x8 = p[10]*p[3]
-    k1 = p[8]*p[6]
-    k10 = x4
+    x0 = p[4]*p[3]
+    x1 = p[8]*p[6]
+    x2 = p[4]**2
+    x3 = ca.cos(q[0])
+    x4 = ca.sin(q[0])
+    x5 = q[0] + q[1]
+    x6 = ca.cos(x5)
+    x7 = ca.sin(x5)
+    x8 = u[0] + u[1]
+    x9 = u[0]**2
+    x10 = p[10]*p[3]
+    k1 = x1
+    k10 = x6
     k16 = k1*k10
-    k4 = x1
+    k4 = x3
     k8 = p[2]*k4
-    x9 = k16*k8
-    k11 = x5
+    x11 = k16*k8
+    k11 = x7
     k17 = k1*k11
-    k5 = x2
+    k5 = x4
     k9 = p[2]*k5
-    x10 = k17*k9
-    x11 = p[2]*x1
-    x12 = p[7]*x4
-    x13 = x11 + x12
-    x14 = p[2]*x2
-    x15 = p[7]*x5
+    x12 = k17*k9
+    x13 = p[6]*p[10]
+    x14 = p[2]*x3
+    x15 = p[7]*x6
     x16 = x14 + x15
-    x17 = u[0]*x14
-    x18 = u[0]*x11
-    x19 = x0*x7
-    x20 = p[8]*x5
-    k0 = p[4]*p[3]
-    k2 = p[5] + p[3]*x0
+    x17 = p[2]*x4
+    x18 = p[7]*x7
+    x19 = x17 + x18
+    x20 = u[0]*x17
+    x21 = u[0]*x14
+    x22 = x2*x9
+    x23 = p[8]*x7
+    k0 = x0
+    k2 = p[5] + p[3]*x2
     k3 = p[8]**2*p[6] + p[9]
     k6 = k0*k4
     k7 = k0*k5
-    k12 = x6
-    k13 = x7
+    k12 = x8
+    k13 = x9
     k14 = -k13*k8
     k15 = p[10] - k13*k9
     k18 = k12**2
     k19 = p[6]*k14 - k16*k18
     k20 = p[6]*k15 - k17*k18
     k21 = -k14*k17 + k15*k16
-    k22 = x7
+    k22 = x9
     k23 = k19 - k22*k6
-    k24 = k20 - k22*k7 + x8
+    k24 = k20 - k22*k7 + x10
     k25 = p[10]*k6 - k19*k9 + k20*k8 + k21
     k26 = p[6] + p[3]
     k27 = p[6]*k8 + k16 + k6
     k28 = p[6]*k9 + k17 + k7
-    k29 = p[6]*p[2]**2 + k2 + k3 + 2*x10 + 2*x9
-    k30 = k3 + x10 + x9
+    k29 = p[6]*p[2]**2 + k2 + k3 + 2*x11 + 2*x12
+    k30 = k3 + x11 + x12
+    g0 = x0
+    g1 = x1
+    g4 = x3
+    g6 = g0*g4
+    g8 = p[2]*g4
+    g10 = x6
+    g12 = g1*g10
+    g14 = x13
+    g15 = p[10]*g12
+    g17 = p[10]*g6 + g14*g8 + g15
+    c1 = x1
+    c4 = x3
+    c5 = x4
+    c8 = p[2]*c4
+    c9 = p[2]*c5
+    c10 = x6
+    c11 = x7
+    c12 = x8
+    c13 = x9
+    c14 = -c13*c8
+    c15 = -c13*c9
+    c16 = c1*c10
+    c17 = c1*c11
+    c18 = c12**2
+    c19 = p[6]*c14 - c16*c18
+    c20 = p[6]*c15 - c17*c18
+    c21 = -c14*c17 + c15*c16
+    c25 = -c19*c9 + c20*c8 + c21
     return {
         "mass_matrix": [[k29, k30], [k30, k3]],
         "forcing": [r[0] - k25, r[1] - k21],
-        "points": [([p[0] + x13, p[1] + x16], [-x15*x6 - x17, x12*x6 + x18], [[-x16, -x15], [x13, x12]])],
-        "kinetic_energy": (1/2)*p[9]*x6**2 + (1/2)*p[6]*((-x17 - x20*x6)**2 + (p[8]*x4*x6 + x18)**2) + (1/2)*p[5]*x7 + (1/2)*p[3]*(x1**2*x19 + x19*x2**2),
-        "potential_energy": p[6]*p[10]*(p[1] + x14 + x20) + x8*(p[1] + p[4]*x2),
+        "points": [([p[0] + x16, p[1] + x19], [-x18*x8 - x20, x15*x8 + x21], [[-x19, -x18], [x16, x15]])],
+        "kinetic_energy": (1/2)*p[9]*x8**2 + (1/2)*p[6]*((-x20 - x23*x8)**2 + (p[8]*x6*x8 + x21)**2) + (1/2)*p[5]*x9 + (1/2)*p[3]*(x22*x3**2 + x22*x4**2),
+        "potential_energy": x10*(p[1] + p[4]*x4) + x13*(p[1] + x17 + x23),
         "state_rates": [],
         "muscles": {},
         "equilibrium": [],
+        "forces_by_source": {'gravity': [-g17, -g15], 'velocity_products': [-c25, -c21], 'joint_limits': [0, 0], 'inputs': [r[0], r[1]], 'muscles': []},
     }
 
 
@@ -155,6 +189,19 @@ def build_functions(parameter_values=None):
             f"muscle_{name}", [x, r], ["x", "r"], list(outputs.values()),
             [key.replace(".", "_") for key in outputs],
         )
+    sources = out["forces_by_source"]
+
+    def column(values):
+        return ca.vertcat(*values) if n else ca.SX(0, 1)
+
+    muscle_forces = (ca.horzcat(*[column(c) for c in sources["muscles"]]) if sources["muscles"]
+                     else ca.SX(n, 0))
+    functions["generalized_forces"] = function(
+        "generalized_forces", [x, r], ["x", "r"],
+        [column(sources["gravity"]), column(sources["velocity_products"]), muscle_forces,
+         column(sources["joint_limits"]), column(sources["inputs"])],
+        ["gravity", "velocity_products", "muscles", "joint_limits", "inputs"],
+    )
     if EQUILIBRIUM_STATES:
         functions["tendon_equilibrium"] = function(
             "tendon_equilibrium", [x, r], ["x", "r"], [ca.vertcat(*out["equilibrium"])], ["residual"]

@@ -29,7 +29,9 @@ def expressions(q, u, z, r, p):
 
     Returns the mass matrix M (nested lists), the forcing f (M u' = f), each named point's
     position, velocity and 2 x n Jacobian, the kinetic and potential energies, the muscle
-    states' rates, each muscle's outputs and the tendon-equilibrium residuals (N).
+    states' rates, each muscle's outputs, the tendon-equilibrium residuals (N) and the forcing
+    by source (N m per coordinate: gravity, velocity products, joint limits, inputs, and per
+    muscle its r F; they sum to f).
     """
     x0 = 1/p[12]
     x1 = p[46]*u[0]
@@ -45,69 +47,102 @@ def expressions(q, u, z, r, p):
     x11 = x0*x6
     x12 = ca.if_else((x2 >= 0), (p[27] + x2)/(p[27] - x2*(p[28] + p[29]*x11)), (p[33] + x2*(p[30] + p[31]*x11 + p[32]*x6**2/p[12]**2))/(p[33] - x2))
     x13 = p[11]*ca.fmax(0, p[48]*(x10*x12 + x8) + p[14]*p[15]*x7 - x3)
-    x14 = p[4]**2
-    x15 = ca.cos(q[0])
-    x16 = ca.sin(q[0])
-    x17 = q[0] + q[1]
-    x18 = ca.cos(x17)
-    x19 = ca.sin(x17)
-    x20 = u[0] + u[1]
-    x21 = u[0]**2
-    x22 = p[10]*p[3]
-    k1 = p[8]*p[6]
-    k10 = x18
+    x14 = p[4]*p[3]
+    x15 = p[8]*p[6]
+    x16 = p[4]**2
+    x17 = ca.cos(q[0])
+    x18 = ca.sin(q[0])
+    x19 = q[0] + q[1]
+    x20 = ca.cos(x19)
+    x21 = ca.sin(x19)
+    x22 = u[0] + u[1]
+    x23 = u[0]**2
+    x24 = p[10]*p[3]
+    k1 = x15
+    k10 = x20
     k16 = k1*k10
-    k4 = x15
+    k4 = x17
     k8 = p[2]*k4
-    x23 = k16*k8
-    k11 = x19
+    x25 = k16*k8
+    k11 = x21
     k17 = k1*k11
-    k5 = x16
+    k5 = x18
     k9 = p[2]*k5
-    x24 = k17*k9
-    x25 = p[2]*x15
-    x26 = p[7]*x18
-    x27 = x25 + x26
-    x28 = p[2]*x16
-    x29 = p[7]*x19
-    x30 = x28 + x29
-    x31 = u[0]*x28
-    x32 = u[0]*x25
-    x33 = x14*x21
-    x34 = p[8]*x19
-    x35 = -x1
+    x26 = k17*k9
+    x27 = p[6]*p[10]
     muscle_force_0 = x13
-    k0 = p[4]*p[3]
-    k2 = p[5] + p[3]*x14
+    x28 = p[46]*muscle_force_0
+    x29 = p[2]*x17
+    x30 = p[7]*x20
+    x31 = x29 + x30
+    x32 = p[2]*x18
+    x33 = p[7]*x21
+    x34 = x32 + x33
+    x35 = u[0]*x32
+    x36 = u[0]*x29
+    x37 = x16*x23
+    x38 = p[8]*x21
+    x39 = -x1
+    k0 = x14
+    k2 = p[5] + p[3]*x16
     k3 = p[8]**2*p[6] + p[9]
     k6 = k0*k4
     k7 = k0*k5
-    k12 = x20
-    k13 = x21
+    k12 = x22
+    k13 = x23
     k14 = -k13*k8
     k15 = p[10] - k13*k9
     k18 = k12**2
     k19 = p[6]*k14 - k16*k18
     k20 = p[6]*k15 - k17*k18
     k21 = -k14*k17 + k15*k16
-    k22 = x21
+    k22 = x23
     k23 = k19 - k22*k6
-    k24 = k20 - k22*k7 + x22
+    k24 = k20 - k22*k7 + x24
     k25 = p[10]*k6 - k19*k9 + k20*k8 + k21
     k26 = p[6] + p[3]
     k27 = p[6]*k8 + k16 + k6
     k28 = p[6]*k9 + k17 + k7
-    k29 = p[6]*p[2]**2 + k2 + k3 + 2*x23 + 2*x24
-    k30 = k3 + x23 + x24
+    k29 = p[6]*p[2]**2 + k2 + k3 + 2*x25 + 2*x26
+    k30 = k3 + x25 + x26
+    g0 = x14
+    g1 = x15
+    g4 = x17
+    g6 = g0*g4
+    g8 = p[2]*g4
+    g10 = x20
+    g12 = g1*g10
+    g14 = x27
+    g15 = p[10]*g12
+    g17 = p[10]*g6 + g14*g8 + g15
+    c1 = x15
+    c4 = x17
+    c5 = x18
+    c8 = p[2]*c4
+    c9 = p[2]*c5
+    c10 = x20
+    c11 = x21
+    c12 = x22
+    c13 = x23
+    c14 = -c13*c8
+    c15 = -c13*c9
+    c16 = c1*c10
+    c17 = c1*c11
+    c18 = c12**2
+    c19 = p[6]*c14 - c16*c18
+    c20 = p[6]*c15 - c17*c18
+    c21 = -c14*c17 + c15*c16
+    c25 = -c19*c9 + c20*c8 + c21
     return {
         "mass_matrix": [[k29, k30], [k30, k3]],
-        "forcing": [r[0] + p[46]*muscle_force_0 - k25, r[1] - k21],
-        "points": [([p[0] + x27, p[1] + x30], [-x20*x29 - x31, x20*x26 + x32], [[-x30, -x29], [x27, x26]])],
-        "kinetic_energy": (1/2)*p[9]*x20**2 + (1/2)*p[6]*((-x20*x34 - x31)**2 + (p[8]*x18*x20 + x32)**2) + (1/2)*p[5]*x21 + (1/2)*p[3]*(x15**2*x33 + x16**2*x33),
-        "potential_energy": p[6]*p[10]*(p[1] + x28 + x34) + x22*(p[1] + p[4]*x16),
+        "forcing": [r[0] - k25 + x28, r[1] - k21],
+        "points": [([p[0] + x31, p[1] + x34], [-x22*x33 - x35, x22*x30 + x36], [[-x34, -x33], [x31, x30]])],
+        "kinetic_energy": (1/2)*p[9]*x22**2 + (1/2)*p[6]*((-x22*x38 - x35)**2 + (p[8]*x20*x22 + x36)**2) + (1/2)*p[5]*x23 + (1/2)*p[3]*(x17**2*x37 + x18**2*x37),
+        "potential_energy": x24*(p[1] + p[4]*x18) + x27*(p[1] + x32 + x38),
         "state_rates": [],
-        "muscles": {'soleus': {'activation': p[48], 'force_length': x10, 'force_velocity': x12, 'passive_stretch': p[11]*(p[14]*p[15]*x7 - x3), 'thick_filament_compression': p[48]*p[11]*x8, 'contractile_force': x13, 'path_length': -x4, 'path_velocity': x35, 'fascicle_length': x6, 'fascicle_velocity': x35, 'force': x13, 'moment_arm.ankle': p[46], 'torque.ankle': p[46]*x13}},
+        "muscles": {'soleus': {'activation': p[48], 'force_length': x10, 'force_velocity': x12, 'passive_stretch': p[11]*(p[14]*p[15]*x7 - x3), 'thick_filament_compression': p[48]*p[11]*x8, 'contractile_force': x13, 'path_length': -x4, 'path_velocity': x39, 'fascicle_length': x6, 'fascicle_velocity': x39, 'force': x13, 'moment_arm.ankle': p[46], 'torque.ankle': p[46]*x13}},
         "equilibrium": [],
+        "forces_by_source": {'gravity': [-g17, -g15], 'velocity_products': [-c25, -c21], 'joint_limits': [0, 0], 'inputs': [r[0], r[1]], 'muscles': [[x28, 0]]},
     }
 
 
@@ -171,6 +206,19 @@ def build_functions(parameter_values=None):
             f"muscle_{name}", [x, r], ["x", "r"], list(outputs.values()),
             [key.replace(".", "_") for key in outputs],
         )
+    sources = out["forces_by_source"]
+
+    def column(values):
+        return ca.vertcat(*values) if n else ca.SX(0, 1)
+
+    muscle_forces = (ca.horzcat(*[column(c) for c in sources["muscles"]]) if sources["muscles"]
+                     else ca.SX(n, 0))
+    functions["generalized_forces"] = function(
+        "generalized_forces", [x, r], ["x", "r"],
+        [column(sources["gravity"]), column(sources["velocity_products"]), muscle_forces,
+         column(sources["joint_limits"]), column(sources["inputs"])],
+        ["gravity", "velocity_products", "muscles", "joint_limits", "inputs"],
+    )
     if EQUILIBRIUM_STATES:
         functions["tendon_equilibrium"] = function(
             "tendon_equilibrium", [x, r], ["x", "r"], [ca.vertcat(*out["equilibrium"])], ["residual"]

@@ -139,7 +139,8 @@ def generate_module(model: SymbolicModel) -> str:
     forcing_out = program.forcing if program is not None else model.forcing
     upper = [(i, j) for i in range(n) for j in range(i, n)]
     muscle_definitions = list(model.muscle_forces.items())
-    definitions_in = muscle_definitions + list(assignments)
+    sources = model.forces_by_source
+    definitions_in = muscle_definitions + list(assignments) + list(sources.assignments)
     outputs: list[sympy.Expr] = [expression for _, expression in definitions_in]
     outputs += [mass_matrix_out[i, j] for i, j in upper]
     outputs += list(forcing_out)
@@ -152,6 +153,10 @@ def generate_module(model: SymbolicModel) -> str:
         outputs += list(muscle.outputs.values())
     residuals = [m.equilibrium_residual for m in muscles if m.equilibrium_residual is not None]
     outputs += residuals
+    muscle_columns = sources.muscles.shape[1]
+    for vector in (sources.gravity, sources.velocity_products, sources.joint_limits, sources.inputs):
+        outputs += list(vector)
+    outputs += [sources.muscles[i, k] for k in range(muscle_columns) for i in range(n)]
     replacements, reduced = sympy.cse(
         outputs, symbols=sympy.numbered_symbols("x"), optimizations=None, order="canonical"
     )
@@ -188,6 +193,10 @@ def generate_module(model: SymbolicModel) -> str:
         for m in muscles
     ) + "}"
     equilibrium = "[" + ", ".join(take(len(residuals))) + "]"
+    source_vectors = {key: "[" + ", ".join(take(n)) + "]"
+                      for key in ("gravity", "velocity_products", "joint_limits", "inputs")}
+    source_vectors["muscles"] = "[" + ", ".join("[" + ", ".join(take(n)) + "]" for _ in range(muscle_columns)) + "]"
+    forces_by_source = "{" + ", ".join(f"{key!r}: {value}" for key, value in source_vectors.items()) + "}"
     state_names = [s.name for s in model.muscle_states]
     n_base = 2 * n
     equilibrium_states = tuple(n_base + state_names.index(m.fascicle_length_state.name)
@@ -220,6 +229,7 @@ def generate_module(model: SymbolicModel) -> str:
         state_rates=state_rates,
         muscle_values=muscle_values,
         equilibrium=equilibrium,
+        forces_by_source=forces_by_source,
     )
 
 

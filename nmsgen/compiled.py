@@ -6,6 +6,8 @@ Functions (``model.functions[name]``), each a ``casadi.Function``:
 * ``forward_dynamics(x, r[, p]) -> xdot`` with ``x = [q; u; z]`` (z: muscle states, if any);
 * ``mass_matrix(x[, p]) -> M`` and ``forcing(x, r[, p]) -> f`` (``M u̇ = f``);
 * ``energy(x[, p]) -> (kinetic, potential)`` (J);
+* ``generalized_forces(x, r[, p]) -> (gravity, velocity_products, muscles, joint_limits, inputs)``:
+  f by source (N m per coordinate), ``muscles`` n × (number of muscles), summing to ``forcing``;
 * ``point_<name>(x[, p]) -> (position, velocity, jacobian)`` (m, m/s, m/rad).
 
 The ``p`` input is absent when parameters were folded into the expressions at build time.
@@ -28,6 +30,28 @@ from .parameters import RULES, Rule, check_relations, input_rule, parameter_rule
 
 _SPEED = Rule("speed", "rad/s", "any", 1e4)
 _MUSCLE_STATE = Rule("muscle state", "", "any", 1e9)
+
+
+@dataclass(frozen=True)
+class ForcesBySource:
+    """The forcing f at one state split by source (N m per coordinate, positive in the direction
+    of increasing q): ``f = inputs + gravity + velocity_products + Σ muscles + joint_limits``.
+
+    ``gravity`` is G(q), ``velocity_products`` C(q, u) (centripetal and Coriolis), ``muscles``
+    each muscle's r(q) F, ``joint_limits`` the passive limit torques, ``inputs`` the joint torques
+    plus the point forces through their Jacobians (Jᵀ F). Each was derived as its own expression.
+    """
+
+    gravity: np.ndarray
+    velocity_products: np.ndarray
+    muscles: Mapping[str, np.ndarray]
+    joint_limits: np.ndarray
+    inputs: np.ndarray
+
+    def total(self) -> np.ndarray:
+        """The sum of the sources: the forcing f."""
+        return (self.inputs + self.gravity + self.velocity_products + self.joint_limits
+                + sum(self.muscles.values(), np.zeros_like(self.gravity)))
 
 
 @dataclass(frozen=True, eq=False)
@@ -218,6 +242,14 @@ class CompiledModel:
     def forcing(self, x, r=None, parameters=None) -> np.ndarray:
         r = np.zeros(len(self.inputs)) if r is None else r
         return self._call("forcing", x, r, parameters=parameters).ravel()
+
+    def generalized_forces(self, x, r=None, parameters=None) -> ForcesBySource:
+        """The forcing at state ``x`` with inputs ``r`` (zeros by default), by source."""
+        r = np.zeros(len(self.inputs)) if r is None else r
+        gravity, velocity, muscles, limits, inputs = self._call("generalized_forces", x, r, parameters=parameters)
+        by_muscle = {name: np.asarray(muscles[:, k]).ravel() for k, name in enumerate(self.muscles)}
+        return ForcesBySource(gravity=gravity.ravel(), velocity_products=velocity.ravel(),
+                              muscles=MappingProxyType(by_muscle), joint_limits=limits.ravel(), inputs=inputs.ravel())
 
     def energy(self, x, parameters=None) -> tuple[float, float]:
         kinetic, potential = self._call("energy", x, parameters=parameters)

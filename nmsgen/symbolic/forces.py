@@ -30,8 +30,10 @@ def joint_torque_inputs(spec: Spec) -> tuple[sympy.Symbol, ...]:
 
 def muscles_and_generalized_forces(derivation, spec: Spec, torques: tuple[sympy.Expr, ...]):
     """The muscles of ``spec`` built in ``derivation`` (an :class:`nmsgen.muscle.assembly.Context`),
-    a force symbol per muscle, and the generalized forces conjugate to the coordinates:
-    joint torque + joint-limit torque + Σ r F of the muscles. Shared by every derivation."""
+    a force symbol per muscle, the generalized forces conjugate to the coordinates (joint torque +
+    joint-limit torque + Σ r F of the muscles), and two of their sources: each muscle's r F (an
+    n × muscles matrix, one column per muscle) and the joint-limit torques (n × 1). Shared by every
+    derivation."""
     muscles = {}
     for index, muscle in enumerate(spec.muscles):
         try:
@@ -41,11 +43,11 @@ def muscles_and_generalized_forces(derivation, spec: Spec, torques: tuple[sympy.
         check_initial_fascicle(spec, index, muscles[muscle.name], derivation)
     forces = {ModelSymbol(f"{name}.force", subscripted("F", name)): m.force for name, m in muscles.items()}
     limits = limit_torques(derivation, spec)
-    generalized = [
-        torque + limits[i] + sympy.Add(*(m.moment_arms[i] * symbol for symbol, m in zip(forces, muscles.values())))
-        for i, torque in enumerate(torques)
-    ]
-    return muscles, forces, generalized
+    n = len(torques)
+    by_muscle = sympy.ImmutableMatrix(n, len(muscles), lambda i, k: list(muscles.values())[k].moment_arms[i]
+                                      * list(forces)[k])
+    generalized = [torque + limits[i] + sympy.Add(*by_muscle.row(i)) for i, torque in enumerate(torques)]
+    return muscles, forces, generalized, by_muscle, sympy.ImmutableMatrix(n, 1, limits)
 
 
 def check_initial_fascicle(spec: Spec, index: int, model: assembly.MusculotendonModel, derivation) -> None:

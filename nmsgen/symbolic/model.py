@@ -36,6 +36,38 @@ class PointKinematics:
 
 
 @dataclass(frozen=True)
+class GeneralizedForces:
+    """The forcing f split by source, each derived as its own expression (N m for a rotation, one
+    entry per coordinate, positive in the direction of increasing q):
+    ``f = inputs + gravity + velocity_products + Σ_columns(muscles) + joint_limits``.
+
+    ``gravity`` is G(q, p) (the bias with zero speeds, no loads and only gravity);
+    ``velocity_products`` C(q, u, p) (the bias with zero gravity: centripetal and Coriolis);
+    ``muscles`` is n × (number of muscles), column m the muscle's ``r_m(q) F_m`` in its force
+    symbol (see ``SymbolicModel.muscle_forces``); ``joint_limits`` the passive limit torques;
+    ``inputs`` the joint torques plus each point force through its point's Jacobian, ``Jᵀ F``.
+    ``assignments`` are the intermediate symbols the expressions use, in evaluation order (the
+    recursive programs of a planar model; empty for spatial models).
+    """
+
+    gravity: sympy.ImmutableMatrix
+    velocity_products: sympy.ImmutableMatrix
+    muscles: sympy.ImmutableMatrix
+    joint_limits: sympy.ImmutableMatrix
+    inputs: sympy.ImmutableMatrix
+    assignments: tuple[tuple[sympy.Symbol, sympy.Expr], ...] = ()
+
+    def substituted(self) -> "GeneralizedForces":
+        """The same sources with every intermediate substituted (for checks on small models)."""
+        values: dict[sympy.Symbol, sympy.Expr] = {}
+        for symbol, expression in self.assignments:
+            values[symbol] = expression.xreplace(values)
+        return GeneralizedForces(gravity=self.gravity.xreplace(values),
+                                 velocity_products=self.velocity_products.xreplace(values),
+                                 muscles=self.muscles, joint_limits=self.joint_limits, inputs=self.inputs)
+
+
+@dataclass(frozen=True)
 class SymbolicModel:
     """The derived equations of one model. Immutable; build it with :func:`nmsgen.symbolic.derive`.
 
@@ -48,7 +80,8 @@ class SymbolicModel:
     Muscles (:mod:`nmsgen.muscle.assembly`) enter f as ``r(q) F`` with F a symbol per muscle
     (``muscle_forces`` maps it to its expression), and may add states z (fascicle length and
     velocity of a compliant tendon, activation dynamics) with rates ``muscle_state_rates``; the
-    full state is ``x = [q; u; z]``.
+    full state is ``x = [q; u; z]``. ``forces_by_source`` splits f into gravity, velocity
+    products, each muscle's r F, joint limits and inputs (:class:`GeneralizedForces`).
     """
 
     spec: Spec
@@ -68,6 +101,7 @@ class SymbolicModel:
     muscle_states: tuple[sympy.Symbol, ...]
     muscle_state_rates: sympy.ImmutableMatrix
     muscle_state_initial: tuple[float, ...]
+    forces_by_source: GeneralizedForces
 
     @property
     def name(self) -> str:

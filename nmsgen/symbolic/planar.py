@@ -19,7 +19,7 @@ from ..spec import Position, Spec
 from . import kane, recursive
 from .angles import exact_angle
 from .forces import joint_torque_inputs, muscles_and_generalized_forces
-from .model import PointKinematics, SymbolicModel
+from .model import GeneralizedForces, PointKinematics, SymbolicModel
 from .planar_kinematics import BodyVector, Tree, WorldPoint, jacobian, position, velocity
 
 
@@ -146,7 +146,7 @@ class PlanarDerivation:
             force_inputs += [fx, fy]
             loads.append(kane.PointLoad(point_frames[force.point], fx, fy))
         tree = self.tree
-        muscles, muscle_forces, generalized = muscles_and_generalized_forces(self, spec, torques)
+        muscles, muscle_forces, generalized, by_muscle, limits = muscles_and_generalized_forces(self, spec, torques)
         muscle_inputs = tuple(symbol for model in muscles.values() for symbol in model.inputs)
         mass_matrix = kane.mass_matrix(tree, bodies)
         forcing = kane.forcing(tree, bodies, gravity, tuple(loads), tuple(generalized))
@@ -155,6 +155,16 @@ class PlanarDerivation:
             for index, j in enumerate(spec.joints)
         )
         evaluation = recursive.program(tree, joints, bodies, tuple(loads), gravity, tuple(generalized))
+        still = Tree(tree.absolute_angle, tree.ancestors, (sympy.S.Zero,) * len(self.u))
+        gravity_program = recursive.bias_program(still, joints, bodies, gravity, "g")
+        velocity_program = recursive.bias_program(tree, joints, bodies, sympy.S.Zero, "c")
+        input_forces = sympy.Matrix(len(torques), 1, torques)
+        for load in loads:
+            input_forces += jacobian(tree, load.point).T * sympy.Matrix([load.fx, load.fy])
+        forces_by_source = GeneralizedForces(
+            gravity=gravity_program.forcing, velocity_products=velocity_program.forcing, muscles=by_muscle,
+            joint_limits=limits, inputs=sympy.ImmutableMatrix(input_forces),
+            assignments=gravity_program.assignments + velocity_program.assignments)
         points = {
             name: PointKinematics(
                 name,
@@ -189,6 +199,7 @@ class PlanarDerivation:
             muscle_states=tuple(s for model in muscles.values() for s in model.states),
             muscle_state_rates=sympy.ImmutableMatrix([r for model in muscles.values() for r in model.rates]),
             muscle_state_initial=tuple(v for model in muscles.values() for v in model.initial),
+            forces_by_source=forces_by_source,
         )
 
 

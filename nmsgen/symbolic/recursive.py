@@ -54,7 +54,8 @@ class SegmentJoint:
 
 
 class _Builder:
-    def __init__(self) -> None:
+    def __init__(self, prefix: str) -> None:
+        self.prefix = prefix
         self.assignments: list[tuple[sympy.Symbol, sympy.Expr]] = []
 
     def define(self, expression: sympy.Expr) -> sympy.Expr:
@@ -62,7 +63,7 @@ class _Builder:
         if expression.is_Atom or (expression.is_Mul and len(expression.args) == 2 and expression.args[0] == -1
                                   and expression.args[1].is_Atom):
             return expression
-        symbol = sympy.Symbol(f"k{len(self.assignments)}", real=True)
+        symbol = sympy.Symbol(f"{self.prefix}{len(self.assignments)}", real=True)
         self.assignments.append((symbol, expression))
         return symbol
 
@@ -79,9 +80,10 @@ def _dot(a: tuple, b: tuple) -> sympy.Expr:
 
 
 def program(tree: Tree, joints: tuple[SegmentJoint, ...], bodies: tuple[Body, ...], loads: tuple[PointLoad, ...],
-            gravity: sympy.Expr, joint_torques: tuple[sympy.Expr, ...]) -> EvaluationProgram:
-    """The evaluation program of M and f for a planar tree (``joints`` in topological order)."""
-    build = _Builder()
+            gravity: sympy.Expr, joint_torques: tuple[sympy.Expr, ...], prefix: str = "k") -> EvaluationProgram:
+    """The evaluation program of M and f for a planar tree (``joints`` in topological order);
+    its intermediate symbols are named ``<prefix><index>``."""
+    build = _Builder(prefix)
     n = len(joints)
     # Parameter-only lumped inertial properties of each segment, in its own frame.
     mass = {joint.segment: sympy.S.Zero for joint in joints}
@@ -184,3 +186,21 @@ def program(tree: Tree, joints: tuple[SegmentJoint, ...], bodies: tuple[Body, ..
     for joint, value in zip(joints, forcing):
         ordered[joint.coordinate] = value
     return EvaluationProgram(tuple(build.assignments), sympy.ImmutableMatrix(matrix), sympy.ImmutableMatrix(ordered))
+
+
+def bias_program(tree: Tree, joints: tuple[SegmentJoint, ...], bodies: tuple[Body, ...], gravity: sympy.Expr,
+                 prefix: str) -> EvaluationProgram:
+    """The program of ``−bias`` alone (N m): the RNEA with zero joint accelerations, no loads and no
+    joint torques, keeping only the assignments it needs (no mass matrix: ``mass_matrix`` is empty).
+
+    With the tree's speeds zero it is the generalized gravity force G(q); with ``gravity`` zero,
+    the velocity-product force C(q, u)."""
+    n = len(joints)
+    full = program(tree, joints, bodies, (), gravity, (sympy.S.Zero,) * n, prefix)
+    needed = set().union(*(entry.free_symbols for entry in full.forcing)) if n else set()
+    kept = []
+    for symbol, expression in reversed(full.assignments):
+        if symbol in needed:
+            kept.append((symbol, expression))
+            needed |= expression.free_symbols
+    return EvaluationProgram(tuple(reversed(kept)), sympy.ImmutableMatrix(0, 0, []), full.forcing)

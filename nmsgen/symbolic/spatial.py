@@ -23,7 +23,7 @@ from ..parameters import ModelSymbol, ParameterTable, subscripted
 from ..spec import Position, Spec
 from .angles import exact_angle
 from .forces import joint_torque_inputs, muscles_and_generalized_forces
-from .model import PointKinematics, SymbolicModel
+from .model import GeneralizedForces, PointKinematics, SymbolicModel
 
 SPATIAL_FORCE_COMPONENTS = FORCE_COMPONENTS + ("z",)
 
@@ -183,8 +183,9 @@ class SpatialDerivation:
                                 kd_eqs=[q.diff() - u for q, u in zip(self._q, self._u)])
         method.kanes_equations(bodies, loads)
         mass_matrix = sympy.ImmutableMatrix(method.mass_matrix.applyfunc(self.model_expression))
-        muscles, muscle_forces, generalized = muscles_and_generalized_forces(self, spec, torques)
-        forcing = sympy.ImmutableMatrix(method.forcing.applyfunc(self.model_expression) + sympy.Matrix(generalized))
+        muscles, muscle_forces, generalized, by_muscle, limits = muscles_and_generalized_forces(self, spec, torques)
+        kane_forcing = method.forcing.applyfunc(self.model_expression)
+        forcing = sympy.ImmutableMatrix(kane_forcing + sympy.Matrix(generalized))
         points = {}
         for name, point in named.items():
             position = sympy.Matrix(point.pos_from(self.origin).to_matrix(world)).applyfunc(self.model_expression)
@@ -192,6 +193,17 @@ class SpatialDerivation:
             points[name] = PointKinematics(name, sympy.ImmutableMatrix(position), sympy.ImmutableMatrix(velocity),
                                            sympy.ImmutableMatrix(position.jacobian(self.q)))
         kinetic = self.model_expression(sum((b.kinetic_energy(world) for b in bodies), sympy.S.Zero))
+        # Kane's forcing is linear in the loads: G is it at zero speeds without point forces, C
+        # without gravity and point forces; the point forces enter as Jᵀ F of their points.
+        unloaded = {component: sympy.S.Zero for component in force_inputs}
+        still = {u: sympy.S.Zero for u in self.u}
+        input_forces = sympy.Matrix(len(torques), 1, torques)
+        for force, start in zip(spec.forces, range(0, len(force_inputs), 3)):
+            input_forces += points[force.point].jacobian.T * sympy.Matrix(force_inputs[start:start + 3])
+        forces_by_source = GeneralizedForces(
+            gravity=sympy.ImmutableMatrix(kane_forcing.xreplace({**unloaded, **still})),
+            velocity_products=sympy.ImmutableMatrix(kane_forcing.xreplace({**unloaded, gravity: sympy.S.Zero})),
+            muscles=by_muscle, joint_limits=limits, inputs=sympy.ImmutableMatrix(input_forces))
         return SymbolicModel(
             spec=spec, coordinates=self.q, speeds=self.u,
             inputs=torques + tuple(force_inputs) + tuple(s for m in muscles.values() for s in m.inputs),
@@ -203,6 +215,7 @@ class SpatialDerivation:
             muscle_states=tuple(s for m in muscles.values() for s in m.states),
             muscle_state_rates=sympy.ImmutableMatrix([r for m in muscles.values() for r in m.rates]),
             muscle_state_initial=tuple(v for m in muscles.values() for v in m.initial),
+            forces_by_source=forces_by_source,
         )
 
 
