@@ -180,13 +180,15 @@ class EndpointImpedance:
         if model.n_coordinates != 2 or model.point(point, model.initial_state,
                                                    parameters if model.takes_parameters else None)[2].shape != (2, 2):
             raise ModelError("endpoint impedance needs a planar model with two joint coordinates (a square point Jacobian)")
-        if not model.takes_parameters:
-            raise ModelError("endpoint impedance needs a build with parameters as inputs (gravity is switched off "
-                             "through them); compile without fold_parameters")
+        if not model.takes_parameters and not np.array_equal(np.asarray(parameters, float), model.folded_parameters):
+            raise ModelError("a build with folded parameters measures the impedance of those parameters only; "
+                             "pass its folded_parameters (or compile without fold_parameters)")
         self.model = model
         self.point = point
         self.tendon_rule = tendon_rule
         self.parameters = np.asarray(parameters, float)
+        # What the compiled model's own methods take: the parameters, or None for a folded build.
+        self._given = self.parameters if model.takes_parameters else None
         self.inputs = np.zeros(len(model.inputs)) if inputs is None else np.asarray(inputs, float)
         self._build()
 
@@ -197,10 +199,11 @@ class EndpointImpedance:
         x = ca.MX.sym("x", model.n_states)
         r = ca.MX.sym("r", len(model.inputs))
         p = ca.MX.sym("p", len(model.parameters))
-        forces = model.functions["forcing"](x, r, p)
+        forces = self._apply("forcing", x, r, p=p)
         if self.tendon_rule == "resting_fascicle":
             forces = forces + self._fascicle_force_correction(x, r, p)
         self._forcing = ca.Function("quasi_static_forcing", [x, r, p], [forces])
+        self._gravity = ca.Function("gravity", [x, p], [self._apply("generalized_forces", x, ca.MX.zeros(r.shape), p=p)[0]])
         compliant = [(index, name) for name, index in self._compliant()]
         self._names = [name for _, name in compliant]
         self._lengths = [index for index, _ in compliant]
@@ -214,11 +217,18 @@ class EndpointImpedance:
             self._solver = ca.rootfinder("steady_motion", "newton", self._balance,
                                          {"abstol": ACCEPTED, "max_iter": 20, "error_on_fail": False})
         if self._lengths:
-            residual = model.functions["tendon_equilibrium"](x, r, p)
+            residual = self._apply("tendon_equilibrium", x, r, p=p)
             self._residual = ca.Function("residual", [x, r, p], [residual])
 
+    def _apply(self, function: str, *arguments, p):
+        """The compiled model's CasADi function on ``arguments``, and on ``p`` unless the build folded
+        its parameters (then ``p`` is ignored: they are the folded ones, checked at construction)."""
+        if self.model.takes_parameters:
+            return self.model.functions[function](*arguments, p)
+        return self.model.functions[function](*arguments)
+
     def _outputs(self, name: str, x: ca.MX, r: ca.MX, p: ca.MX) -> dict[str, ca.MX]:
-        values = self.model.functions[f"muscle_{name}"](x, r, p)
+        values = self._apply(f"muscle_{name}", x, r, p=p)
         return dict(zip(self.model.muscles[name], values if isinstance(values, (list, tuple)) else [values]))
 
     def _fascicle_force_correction(self, x: ca.MX, r: ca.MX, p: ca.MX) -> ca.MX:
@@ -357,7 +367,7 @@ class EndpointImpedance:
         muscles in ``which``: the force residual falls from positive (taut tendon, short fascicle)
         to negative (slack tendon); the bracket is grown from the resting length outward."""
         rest = self._pairs(state)[0::2]
-        paths = np.array([self.model.muscle(name, state, self.inputs, self.parameters)[self.model.muscle_schema(name).path_length]
+        paths = np.array([self.model.muscle(name, state, self.inputs, self._given)[self.model.muscle_schema(name).path_length]
                           for name in self._names])
 
         def force(lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -410,7 +420,7 @@ class EndpointImpedance:
         return np.array(self._forcing(x, self.inputs, self.parameters)).ravel()
 
     def kinematics(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        position, _, jacobian = self.model.point(self.point, x, self.parameters if self.model.takes_parameters else None)
+        position, _, jacobian = self.model.point(self.point, x, self._given)
         return position, jacobian
 
     def equilibrate(self, x: np.ndarray) -> np.ndarray:
@@ -419,7 +429,7 @@ class EndpointImpedance:
         state[self.model.n_coordinates:2 * self.model.n_coordinates] = 0.0
         if not self._lengths:
             return state
-        return self.model.tendon_equilibrium(state, self.inputs, self.parameters if self.model.takes_parameters else None)
+        return self.model.tendon_equilibrium(state, self.inputs, self._given)
 
     def restoring_force(self, x: np.ndarray) -> np.ndarray:
         _, jacobian = self.kinematics(x)
@@ -448,15 +458,13 @@ class EndpointImpedance:
         model = self.model
         n = model.n_coordinates
         forces = self.forcing(base)
-        weightless = self.parameters.copy()
-        weightless[model.parameters.index("gravity")] = 0.0
-        acting = np.abs(forces - model.forcing(base, self.inputs, weightless))
+        acting = np.abs(model.generalized_forces(base, self.inputs, self._given).gravity)
         for name in model.muscles:
-            out, schema = model.muscle(name, base, self.inputs, self.parameters), model.muscle_schema(name)
+            out, schema = model.muscle(name, base, self.inputs, self._given), model.muscle_schema(name)
             acting += np.abs(schema.torque_values(out, model.coordinates))
         largest = float(np.abs(forces).max())
         relative = largest / float(acting.max()) if acting.max() > 0 else (math.inf if largest > 0 else 0.0)
-        accelerations = model.forward_dynamics(base, self.inputs, self.parameters)[n:2 * n]
+        accelerations = model.forward_dynamics(base, self.inputs, self._given)[n:2 * n]
         return Imbalance(accelerations, self.restoring_force(base), relative)
 
     def _probed(self, x0: np.ndarray, what: str) -> np.ndarray:
@@ -511,7 +519,7 @@ class EndpointImpedance:
     def _slack(self, name: str, state: np.ndarray, force_residual: float) -> bool:
         """Whether muscle ``name`` is slack in ``state``: fascicle force clipped at zero, the tendon
         force left below SLACK_FORCE F0 (then it transmits that, and no balance exists)."""
-        out = self.model.muscle(name, state, self.inputs, self.parameters)
+        out = self.model.muscle(name, state, self.inputs, self._given)
         return out[self.model.muscle_schema(name).fascicle_force] == 0.0 and 0.0 <= force_residual < SLACK_FORCE
 
     def viscosity_by_velocity(self, x0: np.ndarray, speed: float = 0.1, count: int = 24) -> Measurement:
@@ -527,12 +535,12 @@ class EndpointImpedance:
         """K = −J⁻ᵀ (df/dq) J⁻¹ at the equilibrium x0 (compliant fascicles re-equilibrated)."""
         model = self.model
         n = model.n_coordinates
-        parameters = self.parameters.copy()
-        if not gravity:
-            parameters[model.parameters.index("gravity")] = 0.0
+        parameters = self.parameters
         base = self._probed(x0, "stiffness_jacobian")
         x = ca.MX.sym("x", model.n_states)
         f = self._forcing(x, self.inputs, parameters)
+        if not gravity:
+            f = f - self._gravity(x, parameters)
         angles = list(range(n))
         derivative = ca.Function("dfdx", [x], [ca.jacobian(f, x)])
         full = np.array(derivative(base))
@@ -550,28 +558,23 @@ class EndpointImpedance:
 
     def _parts(self, x: ca.MX) -> dict[str, ca.MX]:
         """The quasi-static generalized forces' ingredients as expressions of the state x: gravity,
-        velocity products, and per muscle its moment arms and force components."""
+        velocity products (with the passive joint limits), and per muscle its moment arms and force
+        components; each from the model's forces by source (no inputs)."""
         model = self.model
-        extra = [self.parameters] if model.takes_parameters else []
         values = dict(zip(model.parameters, self.parameters))
-        weightless = self.parameters.copy()
-        weightless[model.parameters.index("gravity")] = 0.0
-        forcing = model.functions["forcing"]
         zero = np.zeros(len(model.inputs))
-        gravity = forcing(x, zero, *extra) - forcing(x, zero, *([weightless] if extra else []))
-        velocity_products = forcing(x, zero, *extra) - gravity
+        gravity, velocity_products, _, joint_limits, _ = self._apply("generalized_forces", x, zero, p=self.parameters)
         parts = {"gravity": gravity}
         for name, outputs in model.muscles.items():
             if f"{name}.activation" not in values:
                 raise ModelError(f"muscle '{name}': attribution needs one fiber population with constant activation")
             schema = model.muscle_schema(name)
-            out = dict(zip(outputs, model.functions[f"muscle_{name}"](x, zero, *extra)))
+            out = dict(zip(outputs, self._apply(f"muscle_{name}", x, zero, p=self.parameters)))
             arms = ca.vertcat(*schema.moment_arm_values(out, model.coordinates, zero=0))
-            velocity_products -= arms * out[schema.force]
             parts[f"{name}.arms"] = arms
             for key in [f for term in self._force_terms(name) for f in term.factors] + [schema.fascicle_force]:
                 parts[f"{name}.{key}"] = out[key]
-        parts["velocity products"] = velocity_products
+        parts["velocity products"] = velocity_products + joint_limits
         return parts
 
     def _derivatives(self, base: np.ndarray, wrt: str, direction: np.ndarray | None = None
