@@ -81,7 +81,8 @@ class SymbolicModel:
     (``muscle_forces`` maps it to its expression), and may add states z (fascicle length and
     velocity of a compliant tendon, activation dynamics) with rates ``muscle_state_rates``; the
     full state is ``x = [q; u; z]``. ``forces_by_source`` splits f into gravity, velocity
-    products, each muscle's r F, joint limits and inputs (:class:`GeneralizedForces`).
+    products, each muscle's r F, joint limits and inputs
+    (:class:`nmsgen.symbolic.model.GeneralizedForces`).
     """
 
     spec: Spec
