@@ -33,6 +33,15 @@ def expressions(q, u, z, r, p):
     by source (N m per coordinate: gravity, velocity products, joint limits, inputs, and per
     muscle its r F; they sum to f).
     """
+    # p[0]: base.length
+    # p[1]: upper_arm.length
+    # p[2]: upper_arm.mass
+    # p[3]: upper_arm.width
+    # p[4]: forearm.mass
+    # p[5]: forearm.length
+    # p[6]: forearm.width
+    # p[7]: gun.mass
+    # p[8]: gravity
     x0 = p[4] + p[7]
     x1 = (1/2)*p[2]
     x2 = p[1]*x1

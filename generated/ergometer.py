@@ -33,6 +33,70 @@ def expressions(q, u, z, r, p):
     by source (N m per coordinate: gravity, velocity products, joint limits, inputs, and per
     muscle its r F; they sum to f).
     """
+    # p[0]: gravity
+    # p[1]: compliant.max_isometric_force
+    # p[2]: compliant.optimal_fascicle_length
+    # p[3]: compliant.max_fascicle_length
+    # p[4]: compliant.c1
+    # p[5]: compliant.k1
+    # p[6]: compliant.Lr1
+    # p[7]: compliant.eta
+    # p[8]: compliant.c2
+    # p[9]: compliant.k2
+    # p[10]: compliant.Lr2
+    # p[11]: compliant.cT
+    # p[12]: compliant.kT
+    # p[13]: compliant.LrT
+    # p[14]: compliant.beta
+    # p[15]: compliant.omega
+    # p[16]: compliant.rho
+    # p[17]: compliant.Vmax
+    # p[18]: compliant.cV0
+    # p[19]: compliant.cV1
+    # p[20]: compliant.aV0
+    # p[21]: compliant.aV1
+    # p[22]: compliant.aV2
+    # p[23]: compliant.bV
+    # p[24]: compliant.af
+    # p[25]: compliant.nf0
+    # p[26]: compliant.nf1
+    # p[27]: compliant.TL
+    # p[28]: compliant.cY
+    # p[29]: compliant.VY
+    # p[30]: compliant.TY
+    # p[31]: compliant.tendon_length
+    # p[32]: compliant.junction_mass
+    # p[33]: rigid.max_isometric_force
+    # p[34]: rigid.optimal_fascicle_length
+    # p[35]: rigid.max_fascicle_length
+    # p[36]: rigid.c1
+    # p[37]: rigid.k1
+    # p[38]: rigid.Lr1
+    # p[39]: rigid.eta
+    # p[40]: rigid.c2
+    # p[41]: rigid.k2
+    # p[42]: rigid.Lr2
+    # p[43]: rigid.cT
+    # p[44]: rigid.kT
+    # p[45]: rigid.LrT
+    # p[46]: rigid.beta
+    # p[47]: rigid.omega
+    # p[48]: rigid.rho
+    # p[49]: rigid.Vmax
+    # p[50]: rigid.cV0
+    # p[51]: rigid.cV1
+    # p[52]: rigid.aV0
+    # p[53]: rigid.aV1
+    # p[54]: rigid.aV2
+    # p[55]: rigid.bV
+    # p[56]: rigid.af
+    # p[57]: rigid.nf0
+    # p[58]: rigid.nf1
+    # p[59]: rigid.TL
+    # p[60]: rigid.cY
+    # p[61]: rigid.VY
+    # p[62]: rigid.TY
+    # p[63]: rigid.tendon_length
     x0 = p[11]*p[12]*p[1]*ca.log(ca.exp((-p[13] + (-z[1] + z[0])/p[31])/p[12]) + 1)
     x1 = 1/p[34]
     x2 = z[3] - p[63]

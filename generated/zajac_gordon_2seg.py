@@ -33,6 +33,13 @@ def expressions(q, u, z, r, p):
     by source (N m per coordinate: gravity, velocity products, joint limits, inputs, and per
     muscle its r F; they sum to f).
     """
+    # p[0]: ankle.location_x
+    # p[1]: ankle.location_y
+    # p[2]: body.mass
+    # p[3]: body.length
+    # p[4]: body.com
+    # p[5]: body.inertia
+    # p[6]: gravity
     x0 = p[4]*p[2]
     x1 = p[4]**2
     x2 = ca.cos(q[0])

@@ -33,6 +33,17 @@ def expressions(q, u, z, r, p):
     by source (N m per coordinate: gravity, velocity products, joint limits, inputs, and per
     muscle its r F; they sum to f).
     """
+    # p[0]: ankle.location_x
+    # p[1]: ankle.location_y
+    # p[2]: shank.length
+    # p[3]: shank.mass
+    # p[4]: shank.com
+    # p[5]: shank.inertia
+    # p[6]: body.mass
+    # p[7]: body.length
+    # p[8]: body.com
+    # p[9]: body.inertia
+    # p[10]: gravity
     x0 = p[4]*p[3]
     x1 = p[8]*p[6]
     x2 = p[4]**2

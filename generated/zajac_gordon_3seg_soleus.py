@@ -33,6 +33,55 @@ def expressions(q, u, z, r, p):
     by source (N m per coordinate: gravity, velocity products, joint limits, inputs, and per
     muscle its r F; they sum to f).
     """
+    # p[0]: ankle.location_x
+    # p[1]: ankle.location_y
+    # p[2]: shank.length
+    # p[3]: shank.mass
+    # p[4]: shank.com
+    # p[5]: shank.inertia
+    # p[6]: body.mass
+    # p[7]: body.length
+    # p[8]: body.com
+    # p[9]: body.inertia
+    # p[10]: gravity
+    # p[11]: soleus.max_isometric_force
+    # p[12]: soleus.optimal_fascicle_length
+    # p[13]: soleus.max_fascicle_length
+    # p[14]: soleus.c1
+    # p[15]: soleus.k1
+    # p[16]: soleus.Lr1
+    # p[17]: soleus.eta
+    # p[18]: soleus.c2
+    # p[19]: soleus.k2
+    # p[20]: soleus.Lr2
+    # p[21]: soleus.cT
+    # p[22]: soleus.kT
+    # p[23]: soleus.LrT
+    # p[24]: soleus.beta
+    # p[25]: soleus.omega
+    # p[26]: soleus.rho
+    # p[27]: soleus.Vmax
+    # p[28]: soleus.cV0
+    # p[29]: soleus.cV1
+    # p[30]: soleus.aV0
+    # p[31]: soleus.aV1
+    # p[32]: soleus.aV2
+    # p[33]: soleus.bV
+    # p[34]: soleus.af
+    # p[35]: soleus.nf0
+    # p[36]: soleus.nf1
+    # p[37]: soleus.TL
+    # p[38]: soleus.Tf1
+    # p[39]: soleus.Tf2
+    # p[40]: soleus.Tf3
+    # p[41]: soleus.Tf4
+    # p[42]: soleus.cY
+    # p[43]: soleus.VY
+    # p[44]: soleus.TY
+    # p[45]: soleus.path_length
+    # p[46]: soleus.ankle.moment_arm
+    # p[47]: soleus.tendon_length
+    # p[48]: soleus.activation
     x0 = 1/p[12]
     x1 = p[46]*u[0]
     x2 = x0*x1

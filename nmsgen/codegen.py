@@ -163,9 +163,11 @@ def generate_module(model: SymbolicModel) -> str:
     definitions = dict(replacements)
     definitions.update((symbol, reduced[k]) for k, (symbol, _) in enumerate(definitions_in))
     printer = _CasadiPrinter(names)
-    body = "\n".join(
+    # The parameters are used as p[i]; a comment names each (nothing else in the module does).
+    parameter_comments = [f"    # p[{i}]: {parameter.name}" for i, parameter in enumerate(model.parameters)]
+    body = "\n".join(parameter_comments + [
         f"    {printer.doprint(symbol)} = {printer.doprint(definitions[symbol])}" for symbol in _evaluation_order(definitions)
-    ) or "    pass"
+    ]) or "    pass"
     printed = [printer.doprint(e) for e in reduced[len(definitions_in):]]
     cursor = 0
 
@@ -216,6 +218,7 @@ def generate_module(model: SymbolicModel) -> str:
         initial_state=repr(model.initial_state()),
         joint_ranges=repr(tuple(c.range for c in spec.coordinates)),
         points=repr(tuple(model.points)),
+        point_dimension="3" if model.spec.spatial else "2",  # a point's world coordinates
         body=body,
         mass_matrix=mass_matrix,
         forcing=forcing,
