@@ -13,13 +13,73 @@ import casadi as ca
 NAME = 'ankle_3axis'
 COORDINATES = ('flexion', 'adduction', 'inversion')
 INPUTS = ('flexion.torque', 'adduction.torque', 'inversion.torque')
-PARAMETERS = ('shank.length', 'gravity', 'foot.mass', 'foot.length', 'foot.inertia_xx', 'foot.inertia_yy', 'foot.inertia_zz', 'peroneus_brevis.max_isometric_force', 'peroneus_brevis.optimal_fascicle_length', 'peroneus_brevis.max_fascicle_length', 'peroneus_brevis.c1', 'peroneus_brevis.k1', 'peroneus_brevis.Lr1', 'peroneus_brevis.eta', 'peroneus_brevis.c2', 'peroneus_brevis.k2', 'peroneus_brevis.Lr2', 'peroneus_brevis.cT', 'peroneus_brevis.kT', 'peroneus_brevis.LrT', 'peroneus_brevis.beta', 'peroneus_brevis.omega', 'peroneus_brevis.rho', 'peroneus_brevis.Vmax', 'peroneus_brevis.cV0', 'peroneus_brevis.cV1', 'peroneus_brevis.aV0', 'peroneus_brevis.aV1', 'peroneus_brevis.aV2', 'peroneus_brevis.bV', 'peroneus_brevis.af', 'peroneus_brevis.nf0', 'peroneus_brevis.nf1', 'peroneus_brevis.TL', 'peroneus_brevis.cY', 'peroneus_brevis.VY', 'peroneus_brevis.TY', 'peroneus_brevis.point_0_x', 'peroneus_brevis.point_0_y', 'peroneus_brevis.point_0_z', 'peroneus_brevis.point_1_x', 'peroneus_brevis.point_1_y', 'peroneus_brevis.point_1_z', 'peroneus_brevis.point_2_x', 'peroneus_brevis.point_2_y', 'peroneus_brevis.point_2_z', 'peroneus_brevis.tendon_length', 'peroneus_brevis.activation', 'abductor.max_isometric_force', 'abductor.optimal_fascicle_length', 'abductor.max_fascicle_length', 'abductor.c1', 'abductor.k1', 'abductor.Lr1', 'abductor.eta', 'abductor.c2', 'abductor.k2', 'abductor.Lr2', 'abductor.cT', 'abductor.kT', 'abductor.LrT', 'abductor.beta', 'abductor.omega', 'abductor.rho', 'abductor.Vmax', 'abductor.cV0', 'abductor.cV1', 'abductor.aV0', 'abductor.aV1', 'abductor.aV2', 'abductor.bV', 'abductor.af', 'abductor.nf0', 'abductor.nf1', 'abductor.TL', 'abductor.cY', 'abductor.VY', 'abductor.TY', 'abductor.point_0_x', 'abductor.point_0_y', 'abductor.point_0_z', 'abductor.point_1_x', 'abductor.point_1_y', 'abductor.point_1_z', 'abductor.tendon_length', 'abductor.activation', 'tibialis_anterior.max_isometric_force', 'tibialis_anterior.optimal_fascicle_length', 'tibialis_anterior.max_fascicle_length', 'tibialis_anterior.c1', 'tibialis_anterior.k1', 'tibialis_anterior.Lr1', 'tibialis_anterior.eta', 'tibialis_anterior.c2', 'tibialis_anterior.k2', 'tibialis_anterior.Lr2', 'tibialis_anterior.cT', 'tibialis_anterior.kT', 'tibialis_anterior.LrT', 'tibialis_anterior.beta', 'tibialis_anterior.omega', 'tibialis_anterior.rho', 'tibialis_anterior.Vmax', 'tibialis_anterior.cV0', 'tibialis_anterior.cV1', 'tibialis_anterior.aV0', 'tibialis_anterior.aV1', 'tibialis_anterior.aV2', 'tibialis_anterior.bV', 'tibialis_anterior.af', 'tibialis_anterior.nf0', 'tibialis_anterior.nf1', 'tibialis_anterior.TL', 'tibialis_anterior.cY', 'tibialis_anterior.VY', 'tibialis_anterior.TY', 'tibialis_anterior.point_0_x', 'tibialis_anterior.point_0_y', 'tibialis_anterior.point_0_z', 'tibialis_anterior.point_1_x', 'tibialis_anterior.point_1_y', 'tibialis_anterior.point_2_x', 'tibialis_anterior.point_2_y', 'tibialis_anterior.point_2_z', 'tibialis_anterior.tendon_length', 'tibialis_anterior.activation', 'soleus.max_isometric_force', 'soleus.optimal_fascicle_length', 'soleus.max_fascicle_length', 'soleus.c1', 'soleus.k1', 'soleus.Lr1', 'soleus.eta', 'soleus.c2', 'soleus.k2', 'soleus.Lr2', 'soleus.cT', 'soleus.kT', 'soleus.LrT', 'soleus.beta', 'soleus.omega', 'soleus.rho', 'soleus.Vmax', 'soleus.cV0', 'soleus.cV1', 'soleus.aV0', 'soleus.aV1', 'soleus.aV2', 'soleus.bV', 'soleus.af', 'soleus.nf0', 'soleus.nf1', 'soleus.TL', 'soleus.cY', 'soleus.VY', 'soleus.TY', 'soleus.point_0_x', 'soleus.point_0_y', 'soleus.point_1_x', 'soleus.point_1_y', 'soleus.tendon_length', 'soleus.activation')
-PARAMETER_DEFAULTS = (0.3, 0.0, 0.1, 0.12, 3e-05, 0.00012, 0.00012, 10.0, 0.03, 0.04, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.05, -0.01, 0.02, 0.29, -0.035, 0.03, 0.06, -0.02, 0.03, 0.23, 0.0, 10.0, 0.03, 0.04, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.28, 0.0, 0.06, 0.02, -0.01, 0.04, 0.01, 0.0, 10.0, 0.04, 0.05, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.08, 0.02, 0.005, 0.27, 0.03, 0.05, 0.01, -0.015, 0.2, 0.0, 20.0, 0.04, 0.05, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.06, -0.03, -0.05, -0.01, 0.2, 0.0)
+PARAMETERS = ('shank.length', 'gravity', 'foot.mass', 'foot.length', 'foot.inertia_xx', 'foot.inertia_yy',
+    'foot.inertia_zz', 'peroneus_brevis.max_isometric_force', 'peroneus_brevis.optimal_fascicle_length',
+    'peroneus_brevis.max_fascicle_length', 'peroneus_brevis.c1', 'peroneus_brevis.k1', 'peroneus_brevis.Lr1',
+    'peroneus_brevis.eta', 'peroneus_brevis.c2', 'peroneus_brevis.k2', 'peroneus_brevis.Lr2',
+    'peroneus_brevis.cT', 'peroneus_brevis.kT', 'peroneus_brevis.LrT', 'peroneus_brevis.beta',
+    'peroneus_brevis.omega', 'peroneus_brevis.rho', 'peroneus_brevis.Vmax', 'peroneus_brevis.cV0',
+    'peroneus_brevis.cV1', 'peroneus_brevis.aV0', 'peroneus_brevis.aV1', 'peroneus_brevis.aV2',
+    'peroneus_brevis.bV', 'peroneus_brevis.af', 'peroneus_brevis.nf0', 'peroneus_brevis.nf1',
+    'peroneus_brevis.TL', 'peroneus_brevis.cY', 'peroneus_brevis.VY', 'peroneus_brevis.TY',
+    'peroneus_brevis.point_0_x', 'peroneus_brevis.point_0_y', 'peroneus_brevis.point_0_z',
+    'peroneus_brevis.point_1_x', 'peroneus_brevis.point_1_y', 'peroneus_brevis.point_1_z',
+    'peroneus_brevis.point_2_x', 'peroneus_brevis.point_2_y', 'peroneus_brevis.point_2_z',
+    'peroneus_brevis.tendon_length', 'peroneus_brevis.activation', 'abductor.max_isometric_force',
+    'abductor.optimal_fascicle_length', 'abductor.max_fascicle_length', 'abductor.c1', 'abductor.k1',
+    'abductor.Lr1', 'abductor.eta', 'abductor.c2', 'abductor.k2', 'abductor.Lr2', 'abductor.cT',
+    'abductor.kT', 'abductor.LrT', 'abductor.beta', 'abductor.omega', 'abductor.rho', 'abductor.Vmax',
+    'abductor.cV0', 'abductor.cV1', 'abductor.aV0', 'abductor.aV1', 'abductor.aV2', 'abductor.bV',
+    'abductor.af', 'abductor.nf0', 'abductor.nf1', 'abductor.TL', 'abductor.cY', 'abductor.VY', 'abductor.TY',
+    'abductor.point_0_x', 'abductor.point_0_y', 'abductor.point_0_z', 'abductor.point_1_x',
+    'abductor.point_1_y', 'abductor.point_1_z', 'abductor.tendon_length', 'abductor.activation',
+    'tibialis_anterior.max_isometric_force', 'tibialis_anterior.optimal_fascicle_length',
+    'tibialis_anterior.max_fascicle_length', 'tibialis_anterior.c1', 'tibialis_anterior.k1',
+    'tibialis_anterior.Lr1', 'tibialis_anterior.eta', 'tibialis_anterior.c2', 'tibialis_anterior.k2',
+    'tibialis_anterior.Lr2', 'tibialis_anterior.cT', 'tibialis_anterior.kT', 'tibialis_anterior.LrT',
+    'tibialis_anterior.beta', 'tibialis_anterior.omega', 'tibialis_anterior.rho', 'tibialis_anterior.Vmax',
+    'tibialis_anterior.cV0', 'tibialis_anterior.cV1', 'tibialis_anterior.aV0', 'tibialis_anterior.aV1',
+    'tibialis_anterior.aV2', 'tibialis_anterior.bV', 'tibialis_anterior.af', 'tibialis_anterior.nf0',
+    'tibialis_anterior.nf1', 'tibialis_anterior.TL', 'tibialis_anterior.cY', 'tibialis_anterior.VY',
+    'tibialis_anterior.TY', 'tibialis_anterior.point_0_x', 'tibialis_anterior.point_0_y',
+    'tibialis_anterior.point_0_z', 'tibialis_anterior.point_1_x', 'tibialis_anterior.point_1_y',
+    'tibialis_anterior.point_2_x', 'tibialis_anterior.point_2_y', 'tibialis_anterior.point_2_z',
+    'tibialis_anterior.tendon_length', 'tibialis_anterior.activation', 'soleus.max_isometric_force',
+    'soleus.optimal_fascicle_length', 'soleus.max_fascicle_length', 'soleus.c1', 'soleus.k1', 'soleus.Lr1',
+    'soleus.eta', 'soleus.c2', 'soleus.k2', 'soleus.Lr2', 'soleus.cT', 'soleus.kT', 'soleus.LrT',
+    'soleus.beta', 'soleus.omega', 'soleus.rho', 'soleus.Vmax', 'soleus.cV0', 'soleus.cV1', 'soleus.aV0',
+    'soleus.aV1', 'soleus.aV2', 'soleus.bV', 'soleus.af', 'soleus.nf0', 'soleus.nf1', 'soleus.TL',
+    'soleus.cY', 'soleus.VY', 'soleus.TY', 'soleus.point_0_x', 'soleus.point_0_y', 'soleus.point_1_x',
+    'soleus.point_1_y', 'soleus.tendon_length', 'soleus.activation')
+PARAMETER_DEFAULTS = (0.3, 0.0, 0.1, 0.12, 3e-05, 0.00012, 0.00012, 10.0, 0.03, 0.04, 23.0, 0.046, 1.17, 0.01,
+    -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56,
+    2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.05, -0.01, 0.02, 0.29, -0.035, 0.03, 0.06, -0.02, 0.03, 0.23, 0.0,
+    10.0, 0.03, 0.04, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62,
+    -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.28, 0.0, 0.06, 0.02,
+    -0.01, 0.04, 0.01, 0.0, 10.0, 0.04, 0.05, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047,
+    0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2,
+    0.08, 0.02, 0.005, 0.27, 0.03, 0.05, 0.01, -0.015, 0.2, 0.0, 20.0, 0.04, 0.05, 23.0, 0.046, 1.17, 0.01,
+    -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56,
+    2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.06, -0.03, -0.05, -0.01, 0.2, 0.0)
 INITIAL_STATE = (1.5707963267948966, 0.0, 0.0, 0.0, 0.0, 0.0)
-JOINT_RANGES = ((1.0471975511965976, 2.2689280275926285), (-0.6108652381980153, 0.6108652381980153), (-0.5235987755982988, 0.5235987755982988))
+JOINT_RANGES = ((1.0471975511965976, 2.2689280275926285), (-0.6108652381980153, 0.6108652381980153),
+    (-0.5235987755982988, 0.5235987755982988))
 POINTS = ()
 MUSCLE_STATES = ()
-MUSCLES = {'peroneus_brevis': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.flexion', 'torque.flexion', 'moment_arm.adduction', 'torque.adduction', 'moment_arm.inversion', 'torque.inversion'), 'abductor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.flexion', 'torque.flexion', 'moment_arm.adduction', 'torque.adduction', 'moment_arm.inversion', 'torque.inversion'), 'tibialis_anterior': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.flexion', 'torque.flexion', 'moment_arm.adduction', 'torque.adduction', 'moment_arm.inversion', 'torque.inversion'), 'soleus': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.flexion', 'torque.flexion', 'moment_arm.adduction', 'torque.adduction', 'moment_arm.inversion', 'torque.inversion')}
+MUSCLES = {'peroneus_brevis': ('activation', 'force_length', 'force_velocity', 'passive_stretch',
+    'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length',
+    'fascicle_velocity', 'force', 'moment_arm.flexion', 'torque.flexion', 'moment_arm.adduction',
+    'torque.adduction', 'moment_arm.inversion', 'torque.inversion'), 'abductor': ('activation',
+    'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force',
+    'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.flexion',
+    'torque.flexion', 'moment_arm.adduction', 'torque.adduction', 'moment_arm.inversion', 'torque.inversion'),
+    'tibialis_anterior': ('activation', 'force_length', 'force_velocity', 'passive_stretch',
+    'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length',
+    'fascicle_velocity', 'force', 'moment_arm.flexion', 'torque.flexion', 'moment_arm.adduction',
+    'torque.adduction', 'moment_arm.inversion', 'torque.inversion'), 'soleus': ('activation', 'force_length',
+    'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length',
+    'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.flexion', 'torque.flexion',
+    'moment_arm.adduction', 'torque.adduction', 'moment_arm.inversion', 'torque.inversion')}
 #: Indices in x of the fascicle lengths of compliant-tendon muscles (solved for equilibrium).
 EQUILIBRIUM_STATES = ()
 
@@ -236,7 +296,10 @@ def expressions(q, u, z, r, p):
     x38 = ca.fmin(0, p[14]*(ca.exp(p[15]*(-p[16] + x0*x37)) - 1))
     x39 = p[45]*x32
     x40 = p[44]*x30
-    x41 = ca.fabs(((x0*(x1 + ca.sqrt(x12**2 + x27 + (p[0] + x2 + x29 + x39 + x40)**2) + ca.sqrt(x3 + x5**2 + x6**2)))**p[20] - 1)/p[21])
+    x41 = (
+        ca.fabs(((x0*(x1 + ca.sqrt(x12**2 + x27 + (p[0] + x2 + x29 + x39 + x40)**2) + ca.sqrt(x3 + x5**2 +
+        x6**2)))**p[20] - 1)/p[21])
+    )
     x42 = ca.exp(-ca.if_else((x41 == 0), 0, x41**p[22]))
     x43 = 1/x35
     x44 = (1/2)*x26
@@ -249,7 +312,10 @@ def expressions(q, u, z, r, p):
     x51 = (1/2)*x13
     x52 = x10*x47
     x53 = x10*x49
-    x54 = x43*(x44*(-2*x14*x8 + x19*x52 + x23*x53) + x45*(2*p[43]*x17*x7 - x18*x53 - x22*x52) + x51*(-2*x15 - x47*x48 - x49*x50))
+    x54 = (
+        x43*(x44*(-2*x14*x8 + x19*x52 + x23*x53) + x45*(2*p[43]*x17*x7 - x18*x53 - x22*x52) + x51*(-2*x15 -
+        x47*x48 - x49*x50))
+    )
     x55 = x10*x11
     x56 = x10*x9
     x57 = -x20
@@ -257,7 +323,10 @@ def expressions(q, u, z, r, p):
     x59 = u[1]*x54 + u[0]*x46 + u[2]*x58
     x60 = x0*x59
     x61 = x0*x37
-    x62 = ca.if_else((x60 <= 0), (p[23] - x60)/(p[23] + x60*(p[24] + p[25]*x61)), (p[29] - x60*(p[26] + p[27]*x61 + p[28]*x37**2/p[8]**2))/(p[29] + x60))
+    x62 = (
+        ca.if_else((x60 <= 0), (p[23] - x60)/(p[23] + x60*(p[24] + p[25]*x61)), (p[29] - x60*(p[26] +
+        p[27]*x61 + p[28]*x37**2/p[8]**2))/(p[29] + x60))
+    )
     x63 = p[10]*p[11]*ca.log(ca.exp((-p[12] + x37/p[9])/p[11]) + 1) + p[13]*x60
     x64 = p[7]*ca.fmax(0, p[47]*(x38 + x42*x62) + x63)
     x65 = 1/p[49]
@@ -277,7 +346,10 @@ def expressions(q, u, z, r, p):
     x79 = ca.fmin(0, p[55]*(ca.exp(p[56]*(-p[57] + x65*x78)) - 1))
     x80 = p[83]*x32
     x81 = p[82]*x30
-    x82 = ca.fabs(((-x65*(p[84] - ca.sqrt(x67**2 + x74 + (-p[78] + p[0] + x75 + x80 + x81)**2)))**p[61] - 1)/p[62])
+    x82 = (
+        ca.fabs(((-x65*(p[84] - ca.sqrt(x67**2 + x74 + (-p[78] + p[0] + x75 + x80 + x81)**2)))**p[61] -
+        1)/p[62])
+    )
     x83 = ca.exp(-ca.if_else((x82 == 0), 0, x82**p[63]))
     x84 = 1/x77
     x85 = (1/2)*x73
@@ -288,12 +360,18 @@ def expressions(q, u, z, r, p):
     x90 = (1/2)*x68
     x91 = x10*x88
     x92 = x10*x89
-    x93 = x84*(x85*(-2*x14*x66 + x19*x91 + x23*x92) + x86*(2*p[81]*x17*x7 - x18*x92 - x22*x91) + x90*(-x48*x88 - x50*x89 - 2*x69))
+    x93 = (
+        x84*(x85*(-2*x14*x66 + x19*x91 + x23*x92) + x86*(2*p[81]*x17*x7 - x18*x92 - x22*x91) + x90*(-x48*x88 -
+        x50*x89 - 2*x69))
+    )
     x94 = x84*(x85*(x24*x88 + x57*x89) + x86*(x30*x89 + x33*x88) + x90*(x55*x88 - x56*x89))
     x95 = u[1]*x93 + u[0]*x87 + u[2]*x94
     x96 = x65*x95
     x97 = x65*x78
-    x98 = ca.if_else((x96 <= 0), (p[64] - x96)/(p[64] + x96*(p[65] + p[66]*x97)), (p[70] - x96*(p[67] + p[68]*x97 + p[69]*x78**2/p[49]**2))/(p[70] + x96))
+    x98 = (
+        ca.if_else((x96 <= 0), (p[64] - x96)/(p[64] + x96*(p[65] + p[66]*x97)), (p[70] - x96*(p[67] +
+        p[68]*x97 + p[69]*x78**2/p[49]**2))/(p[70] + x96))
+    )
     x99 = p[51]*p[52]*ca.log(ca.exp((-p[53] + x78/p[50])/p[52]) + 1) + p[54]*x96
     x100 = p[48]*ca.fmax(0, p[85]*(x79 + x83*x98) + x99)
     x101 = 1/p[87]
@@ -318,7 +396,10 @@ def expressions(q, u, z, r, p):
     x120 = ca.fmin(0, p[93]*(ca.exp(p[94]*(-p[95] + x101*x119)) - 1))
     x121 = p[123]*x32
     x122 = p[122]*x30
-    x123 = ca.fabs(((x101*(x102 + ca.sqrt(x104**2 + x106) + ca.sqrt(x116 + (p[0] + x105 + x108 + x121 + x122)**2)))**p[99] - 1)/p[100])
+    x123 = (
+        ca.fabs(((x101*(x102 + ca.sqrt(x104**2 + x106) + ca.sqrt(x116 + (p[0] + x105 + x108 + x121 +
+        x122)**2)))**p[99] - 1)/p[100])
+    )
     x124 = ca.exp(-ca.if_else((x123 == 0), 0, x123**p[101]))
     x125 = 1/x117
     x126 = (1/2)*x115
@@ -329,12 +410,18 @@ def expressions(q, u, z, r, p):
     x131 = (1/2)*x111
     x132 = x10*x129
     x133 = x10*x130
-    x134 = x125*(x126*(-2*x110*x14 + x132*x19 + x133*x23) + x127*(2*p[121]*x17*x7 - x132*x22 - x133*x18) + x131*(-2*x107 - x129*x48 - x130*x50))
+    x134 = (
+        x125*(x126*(-2*x110*x14 + x132*x19 + x133*x23) + x127*(2*p[121]*x17*x7 - x132*x22 - x133*x18) +
+        x131*(-2*x107 - x129*x48 - x130*x50))
+    )
     x135 = x125*(x126*(x129*x24 + x130*x57) + x127*(x129*x33 + x130*x30) + x131*(x129*x55 - x130*x56))
     x136 = u[1]*x134 + u[0]*x128 + u[2]*x135
     x137 = x101*x136
     x138 = x101*x119
-    x139 = ca.if_else((x137 <= 0), (p[102] - x137)/(p[102] + x137*(p[103] + p[104]*x138)), (p[108] - x137*(p[105] + p[106]*x138 + p[107]*x119**2/p[87]**2))/(p[108] + x137))
+    x139 = (
+        ca.if_else((x137 <= 0), (p[102] - x137)/(p[102] + x137*(p[103] + p[104]*x138)), (p[108] - x137*(p[105]
+        + p[106]*x138 + p[107]*x119**2/p[87]**2))/(p[108] + x137))
+    )
     x140 = p[89]*p[90]*ca.log(ca.exp((-p[91] + x119/p[88])/p[90]) + 1) + p[92]*x137
     x141 = p[86]*ca.fmax(0, p[125]*(x120 + x124*x139) + x140)
     x142 = 1/p[127]
@@ -361,11 +448,17 @@ def expressions(q, u, z, r, p):
     x163 = (1/2)*x153
     x164 = x159*(x162*(2*x151 + x161*x30) + x163*(2*x147 + 2*x148))
     x165 = 2*x143
-    x166 = x159*((1/2)*x145*(-2*x146 - x161*x48) + x162*(2*p[159]*x10*x14*x9 - x14*x165) + x163*(-x10*x161*x22 + x165*x17))
+    x166 = (
+        x159*((1/2)*x145*(-2*x146 - x161*x48) + x162*(2*p[159]*x10*x14*x9 - x14*x165) + x163*(-x10*x161*x22 +
+        x165*x17))
+    )
     x167 = u[1]*x166 + u[0]*x164 + u[2]*x160
     x168 = x142*x167
     x169 = x142*x155
-    x170 = ca.if_else((x168 <= 0), (p[142] - x168)/(p[142] + x168*(p[143] + p[144]*x169)), (p[148] - x168*(p[145] + p[146]*x169 + p[147]*x155**2/p[127]**2))/(p[148] + x168))
+    x170 = (
+        ca.if_else((x168 <= 0), (p[142] - x168)/(p[142] + x168*(p[143] + p[144]*x169)), (p[148] - x168*(p[145]
+        + p[146]*x169 + p[147]*x155**2/p[127]**2))/(p[148] + x168))
+    )
     x171 = p[129]*p[130]*ca.log(ca.exp((-p[131] + x155/p[128])/p[130]) + 1) + p[132]*x168
     x172 = p[126]*ca.fmax(0, p[161]*(x156 + x158*x170) + x171)
     x173 = x9**2
@@ -423,15 +516,41 @@ def expressions(q, u, z, r, p):
     x221 = muscle_force_0*x58
     x222 = p[6]*x191
     return {
-        "mass_matrix": [[p[4]*x7**2 + p[5]*x175 + p[6]*x177 + p[2]*(x175*x178 + x177*x178), -p[6]*x11*x56 + x179*x56, -x180], [-p[6]*x11*x56 + x179*x56, p[5]*x176 + p[6]*x173 + p[2]*(x173*x178 + x176*x178), 0], [-x180, 0, p[4]]],
-        "forcing": [r[0] - x181 - x182 - x183 - x184 - x189 - x211, r[1] + x212 + x213 + x214 + x215 + x216 + x217, r[2] + x204 + x206 - x207 - x218 - x219 - x220 - x221],
+        "mass_matrix": [[p[4]*x7**2 + p[5]*x175 + p[6]*x177 + p[2]*(x175*x178 + x177*x178), -p[6]*x11*x56 +
+            x179*x56, -x180], [-p[6]*x11*x56 + x179*x56, p[5]*x176 + p[6]*x173 + p[2]*(x173*x178 + x176*x178),
+            0], [-x180, 0, p[4]]],
+        "forcing": [r[0] - x181 - x182 - x183 - x184 - x189 - x211, r[1] + x212 + x213 + x214 + x215 + x216 +
+            x217, r[2] + x204 + x206 - x207 - x218 - x219 - x220 - x221],
         "points": [],
-        "kinetic_energy": (1/2)*p[4]*u[2]*x193 + (1/2)*p[2]*(x178*x191**2 + x178*x199**2) + (1/2)*u[1]*(x179*x199 - x222*x9) + (1/2)*u[0]*(p[5]*x199*x56 - x180*x193 + x222*x55),
+        "kinetic_energy": (1/2)*p[4]*u[2]*x193 + (1/2)*p[2]*(x178*x191**2 + x178*x199**2) +
+            (1/2)*u[1]*(x179*x199 - x222*x9) + (1/2)*u[0]*(p[5]*x199*x56 - x180*x193 + x222*x55),
         "potential_energy": x186*(-p[0] - x10*x17*x185),
         "state_rates": [],
-        "muscles": {'peroneus_brevis': {'activation': p[47], 'force_length': x42, 'force_velocity': x62, 'passive_stretch': p[7]*x63, 'thick_filament_compression': p[47]*p[7]*x38, 'contractile_force': x64, 'path_length': x36, 'path_velocity': x59, 'fascicle_length': x37, 'fascicle_velocity': x59, 'force': x64, 'moment_arm.flexion': -x46, 'torque.flexion': -x46*x64, 'moment_arm.adduction': -x54, 'torque.adduction': -x54*x64, 'moment_arm.inversion': -x58, 'torque.inversion': -x58*x64}, 'abductor': {'activation': p[85], 'force_length': x83, 'force_velocity': x98, 'passive_stretch': p[48]*x99, 'thick_filament_compression': p[85]*p[48]*x79, 'contractile_force': x100, 'path_length': x77, 'path_velocity': x95, 'fascicle_length': x78, 'fascicle_velocity': x95, 'force': x100, 'moment_arm.flexion': -x87, 'torque.flexion': -x100*x87, 'moment_arm.adduction': -x93, 'torque.adduction': -x100*x93, 'moment_arm.inversion': -x94, 'torque.inversion': -x100*x94}, 'tibialis_anterior': {'activation': p[125], 'force_length': x124, 'force_velocity': x139, 'passive_stretch': p[86]*x140, 'thick_filament_compression': p[125]*p[86]*x120, 'contractile_force': x141, 'path_length': x118, 'path_velocity': x136, 'fascicle_length': x119, 'fascicle_velocity': x136, 'force': x141, 'moment_arm.flexion': -x128, 'torque.flexion': -x128*x141, 'moment_arm.adduction': -x134, 'torque.adduction': -x134*x141, 'moment_arm.inversion': -x135, 'torque.inversion': -x135*x141}, 'soleus': {'activation': p[161], 'force_length': x158, 'force_velocity': x170, 'passive_stretch': p[126]*x171, 'thick_filament_compression': p[161]*p[126]*x156, 'contractile_force': x172, 'path_length': x154, 'path_velocity': x167, 'fascicle_length': x155, 'fascicle_velocity': x167, 'force': x172, 'moment_arm.flexion': -x164, 'torque.flexion': -x164*x172, 'moment_arm.adduction': -x166, 'torque.adduction': -x166*x172, 'moment_arm.inversion': -x160, 'torque.inversion': -x160*x172}},
+        "muscles": {'peroneus_brevis': {'activation': p[47], 'force_length': x42, 'force_velocity': x62,
+            'passive_stretch': p[7]*x63, 'thick_filament_compression': p[47]*p[7]*x38, 'contractile_force':
+            x64, 'path_length': x36, 'path_velocity': x59, 'fascicle_length': x37, 'fascicle_velocity': x59,
+            'force': x64, 'moment_arm.flexion': -x46, 'torque.flexion': -x46*x64, 'moment_arm.adduction':
+            -x54, 'torque.adduction': -x54*x64, 'moment_arm.inversion': -x58, 'torque.inversion': -x58*x64},
+            'abductor': {'activation': p[85], 'force_length': x83, 'force_velocity': x98, 'passive_stretch':
+            p[48]*x99, 'thick_filament_compression': p[85]*p[48]*x79, 'contractile_force': x100,
+            'path_length': x77, 'path_velocity': x95, 'fascicle_length': x78, 'fascicle_velocity': x95,
+            'force': x100, 'moment_arm.flexion': -x87, 'torque.flexion': -x100*x87, 'moment_arm.adduction':
+            -x93, 'torque.adduction': -x100*x93, 'moment_arm.inversion': -x94, 'torque.inversion': -x100*x94},
+            'tibialis_anterior': {'activation': p[125], 'force_length': x124, 'force_velocity': x139,
+            'passive_stretch': p[86]*x140, 'thick_filament_compression': p[125]*p[86]*x120,
+            'contractile_force': x141, 'path_length': x118, 'path_velocity': x136, 'fascicle_length': x119,
+            'fascicle_velocity': x136, 'force': x141, 'moment_arm.flexion': -x128, 'torque.flexion':
+            -x128*x141, 'moment_arm.adduction': -x134, 'torque.adduction': -x134*x141, 'moment_arm.inversion':
+            -x135, 'torque.inversion': -x135*x141}, 'soleus': {'activation': p[161], 'force_length': x158,
+            'force_velocity': x170, 'passive_stretch': p[126]*x171, 'thick_filament_compression':
+            p[161]*p[126]*x156, 'contractile_force': x172, 'path_length': x154, 'path_velocity': x167,
+            'fascicle_length': x155, 'fascicle_velocity': x167, 'force': x172, 'moment_arm.flexion': -x164,
+            'torque.flexion': -x164*x172, 'moment_arm.adduction': -x166, 'torque.adduction': -x166*x172,
+            'moment_arm.inversion': -x160, 'torque.inversion': -x160*x172}},
         "equilibrium": [],
-        "forces_by_source": {'gravity': [-x189, x216, 0], 'velocity_products': [-x211, x217, x208], 'joint_limits': [0, 0, 0], 'inputs': [r[0], r[1], r[2]], 'muscles': [[-x184, x215, -x221], [-x183, x214, -x220], [-x182, x213, -x219], [-x181, x212, -x218]]},
+        "forces_by_source": {'gravity': [-x189, x216, 0], 'velocity_products': [-x211, x217, x208],
+            'joint_limits': [0, 0, 0], 'inputs': [r[0], r[1], r[2]], 'muscles': [[-x184, x215, -x221], [-x183,
+            x214, -x220], [-x182, x213, -x219], [-x181, x212, -x218]]},
     }
 
 

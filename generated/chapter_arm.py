@@ -13,7 +13,8 @@ import casadi as ca
 NAME = 'chapter_arm'
 COORDINATES = ('shoulder', 'elbow')
 INPUTS = ('shoulder.torque', 'elbow.torque', 'recoil.x', 'recoil.y')
-PARAMETERS = ('base.length', 'upper_arm.length', 'upper_arm.mass', 'upper_arm.width', 'forearm.mass', 'forearm.length', 'forearm.width', 'gun.mass', 'gravity')
+PARAMETERS = ('base.length', 'upper_arm.length', 'upper_arm.mass', 'upper_arm.width', 'forearm.mass',
+    'forearm.length', 'forearm.width', 'gun.mass', 'gravity')
 PARAMETER_DEFAULTS = (0.45, 0.45, 2.0, 0.05, 2.0, 0.45, 0.05, 1.0, 9.81)
 INITIAL_STATE = (1.5707963267948966, 1.5707963267948966, 0.0, 0.0)
 JOINT_RANGES = ((0.6981317007977318, 4.71238898038469), (0.0, 2.6179938779914944))
@@ -149,12 +150,14 @@ def expressions(q, u, z, r, p):
         "mass_matrix": [[k32, k33], [k33, k4]],
         "forcing": [r[0] - k28, r[1] - k24],
         "points": [([-p[0] - x26 + 0.45, x30], [x33, x36], [[x29, x28], [x37, -x25]])],
-        "kinetic_energy": (1/2)*p[7]*(x33**2 + x36**2) + x1*(x10**2*x38 + x12**2*x38) + (1/24)*x19**2*x9 + (1/24)*x20*x7 + x3*((x31 + (1/2)*x32)**2 + (-x34 - 1/2*x35)**2),
+        "kinetic_energy": (1/2)*p[7]*(x33**2 + x36**2) + x1*(x10**2*x38 + x12**2*x38) + (1/24)*x19**2*x9 +
+            (1/24)*x20*x7 + x3*((x31 + (1/2)*x32)**2 + (-x34 - 1/2*x35)**2),
         "potential_energy": p[4]*p[8]*(-x27 - 1/2*x28) + p[8]*p[7]*x30 - 1/2*x21*x27,
         "state_rates": [],
         "muscles": {},
         "equilibrium": [],
-        "forces_by_source": {'gravity': [-g18, -g16], 'velocity_products': [-c26, -c22], 'joint_limits': [0, 0], 'inputs': [r[2]*x29 + r[3]*x37 + r[0], r[1] + r[2]*x28 - r[3]*x25], 'muscles': []},
+        "forces_by_source": {'gravity': [-g18, -g16], 'velocity_products': [-c26, -c22], 'joint_limits': [0,
+            0], 'inputs': [r[2]*x29 + r[3]*x37 + r[0], r[1] + r[2]*x28 - r[3]*x25], 'muscles': []},
     }
 
 

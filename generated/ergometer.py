@@ -13,13 +13,32 @@ import casadi as ca
 NAME = 'ergometer'
 COORDINATES = ()
 INPUTS = ('compliant.path_velocity', 'compliant.activation', 'rigid.path_velocity', 'rigid.activation')
-PARAMETERS = ('gravity', 'compliant.max_isometric_force', 'compliant.optimal_fascicle_length', 'compliant.max_fascicle_length', 'compliant.c1', 'compliant.k1', 'compliant.Lr1', 'compliant.eta', 'compliant.c2', 'compliant.k2', 'compliant.Lr2', 'compliant.cT', 'compliant.kT', 'compliant.LrT', 'compliant.beta', 'compliant.omega', 'compliant.rho', 'compliant.Vmax', 'compliant.cV0', 'compliant.cV1', 'compliant.aV0', 'compliant.aV1', 'compliant.aV2', 'compliant.bV', 'compliant.af', 'compliant.nf0', 'compliant.nf1', 'compliant.TL', 'compliant.cY', 'compliant.VY', 'compliant.TY', 'compliant.tendon_length', 'compliant.junction_mass', 'rigid.max_isometric_force', 'rigid.optimal_fascicle_length', 'rigid.max_fascicle_length', 'rigid.c1', 'rigid.k1', 'rigid.Lr1', 'rigid.eta', 'rigid.c2', 'rigid.k2', 'rigid.Lr2', 'rigid.cT', 'rigid.kT', 'rigid.LrT', 'rigid.beta', 'rigid.omega', 'rigid.rho', 'rigid.Vmax', 'rigid.cV0', 'rigid.cV1', 'rigid.aV0', 'rigid.aV1', 'rigid.aV2', 'rigid.bV', 'rigid.af', 'rigid.nf0', 'rigid.nf1', 'rigid.TL', 'rigid.cY', 'rigid.VY', 'rigid.TY', 'rigid.tendon_length')
-PARAMETER_DEFAULTS = (0.0, 20.0, 0.038, 0.0494, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.076, 0.0013, 20.0, 0.038, 0.0494, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.076)
+PARAMETERS = ('gravity', 'compliant.max_isometric_force', 'compliant.optimal_fascicle_length',
+    'compliant.max_fascicle_length', 'compliant.c1', 'compliant.k1', 'compliant.Lr1', 'compliant.eta',
+    'compliant.c2', 'compliant.k2', 'compliant.Lr2', 'compliant.cT', 'compliant.kT', 'compliant.LrT',
+    'compliant.beta', 'compliant.omega', 'compliant.rho', 'compliant.Vmax', 'compliant.cV0', 'compliant.cV1',
+    'compliant.aV0', 'compliant.aV1', 'compliant.aV2', 'compliant.bV', 'compliant.af', 'compliant.nf0',
+    'compliant.nf1', 'compliant.TL', 'compliant.cY', 'compliant.VY', 'compliant.TY',
+    'compliant.tendon_length', 'compliant.junction_mass', 'rigid.max_isometric_force',
+    'rigid.optimal_fascicle_length', 'rigid.max_fascicle_length', 'rigid.c1', 'rigid.k1', 'rigid.Lr1',
+    'rigid.eta', 'rigid.c2', 'rigid.k2', 'rigid.Lr2', 'rigid.cT', 'rigid.kT', 'rigid.LrT', 'rigid.beta',
+    'rigid.omega', 'rigid.rho', 'rigid.Vmax', 'rigid.cV0', 'rigid.cV1', 'rigid.aV0', 'rigid.aV1', 'rigid.aV2',
+    'rigid.bV', 'rigid.af', 'rigid.nf0', 'rigid.nf1', 'rigid.TL', 'rigid.cY', 'rigid.VY', 'rigid.TY',
+    'rigid.tendon_length')
+PARAMETER_DEFAULTS = (0.0, 20.0, 0.038, 0.0494, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047,
+    0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2,
+    0.076, 0.0013, 20.0, 0.038, 0.0494, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3,
+    1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.076)
 INITIAL_STATE = (0.10889924541931204, 0.038, 0.0, 0.11399999999999999)
 JOINT_RANGES = ()
 POINTS = ()
-MUSCLE_STATES = ('compliant.path_length', 'compliant.fascicle_length', 'compliant.fascicle_velocity', 'rigid.path_length')
-MUSCLES = {'compliant': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'tendon_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force'), 'rigid': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force')}
+MUSCLE_STATES = ('compliant.path_length', 'compliant.fascicle_length', 'compliant.fascicle_velocity',
+    'rigid.path_length')
+MUSCLES = {'compliant': ('activation', 'force_length', 'force_velocity', 'passive_stretch',
+    'thick_filament_compression', 'contractile_force', 'tendon_force', 'path_length', 'path_velocity',
+    'fascicle_length', 'fascicle_velocity', 'force'), 'rigid': ('activation', 'force_length',
+    'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length',
+    'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force')}
 #: Indices in x of the fascicle lengths of compliant-tendon muscles (solved for equilibrium).
 EQUILIBRIUM_STATES = (1,)
 
@@ -105,7 +124,10 @@ def expressions(q, u, z, r, p):
     x5 = ca.fabs((x4**p[46] - 1)/p[47])
     x6 = ca.exp(-ca.if_else((x5 == 0), 0, x5**p[48]))
     x7 = r[2]*x1
-    x8 = ca.if_else((x7 <= 0), (p[49] - x7)/(p[49] + x7*(p[50] + p[51]*x4)), (p[55] - x7*(p[52] + p[53]*x4 + p[54]*x2**2/p[34]**2))/(p[55] + x7))
+    x8 = (
+        ca.if_else((x7 <= 0), (p[49] - x7)/(p[49] + x7*(p[50] + p[51]*x4)), (p[55] - x7*(p[52] + p[53]*x4 +
+        p[54]*x2**2/p[34]**2))/(p[55] + x7))
+    )
     x9 = p[36]*p[37]*ca.log(ca.exp((-p[38] + x2/p[35])/p[37]) + 1) + p[39]*x7
     x10 = p[33]*ca.fmax(0, r[3]*(x3 + x6*x8) + x9)
     x11 = 1/p[2]
@@ -114,7 +136,10 @@ def expressions(q, u, z, r, p):
     x14 = ca.fabs((x13**p[14] - 1)/p[15])
     x15 = ca.exp(-ca.if_else((x14 == 0), 0, x14**p[16]))
     x16 = z[2]*x11
-    x17 = ca.if_else((x16 <= 0), (p[17] - x16)/(p[17] + x16*(p[18] + p[19]*x13)), (p[23] - x16*(p[20] + p[21]*x13 + p[22]*z[1]**2/p[2]**2))/(p[23] + x16))
+    x17 = (
+        ca.if_else((x16 <= 0), (p[17] - x16)/(p[17] + x16*(p[18] + p[19]*x13)), (p[23] - x16*(p[20] +
+        p[21]*x13 + p[22]*z[1]**2/p[2]**2))/(p[23] + x16))
+    )
     x18 = p[4]*p[5]*ca.log(ca.exp((-p[6] + z[1]/p[3])/p[5]) + 1)
     x19 = p[7]*x16 + x18
     x20 = p[1]*ca.fmax(0, r[1]*(x12 + x15*x17) + x19)
@@ -127,9 +152,16 @@ def expressions(q, u, z, r, p):
         "kinetic_energy": 0,
         "potential_energy": 0,
         "state_rates": [r[0], z[2], (x0 - x20)/p[32], r[2]],
-        "muscles": {'compliant': {'activation': r[1], 'force_length': x15, 'force_velocity': x17, 'passive_stretch': p[1]*x19, 'thick_filament_compression': r[1]*p[1]*x12, 'contractile_force': x20, 'tendon_force': x0, 'path_length': z[0], 'path_velocity': r[0], 'fascicle_length': z[1], 'fascicle_velocity': z[2], 'force': x0}, 'rigid': {'activation': r[3], 'force_length': x6, 'force_velocity': x8, 'passive_stretch': p[33]*x9, 'thick_filament_compression': r[3]*p[33]*x3, 'contractile_force': x10, 'path_length': z[3], 'path_velocity': r[2], 'fascicle_length': x2, 'fascicle_velocity': r[2], 'force': x10}},
+        "muscles": {'compliant': {'activation': r[1], 'force_length': x15, 'force_velocity': x17,
+            'passive_stretch': p[1]*x19, 'thick_filament_compression': r[1]*p[1]*x12, 'contractile_force':
+            x20, 'tendon_force': x0, 'path_length': z[0], 'path_velocity': r[0], 'fascicle_length': z[1],
+            'fascicle_velocity': z[2], 'force': x0}, 'rigid': {'activation': r[3], 'force_length': x6,
+            'force_velocity': x8, 'passive_stretch': p[33]*x9, 'thick_filament_compression': r[3]*p[33]*x3,
+            'contractile_force': x10, 'path_length': z[3], 'path_velocity': r[2], 'fascicle_length': x2,
+            'fascicle_velocity': r[2], 'force': x10}},
         "equilibrium": [-p[1]*ca.fmax(0, r[1]*(x12 + x15) + x18) + x0],
-        "forces_by_source": {'gravity': [], 'velocity_products': [], 'joint_limits': [], 'inputs': [], 'muscles': [[], []]},
+        "forces_by_source": {'gravity': [], 'velocity_products': [], 'joint_limits': [], 'inputs': [],
+            'muscles': [[], []]},
     }
 
 

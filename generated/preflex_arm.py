@@ -13,13 +13,99 @@ import casadi as ca
 NAME = 'preflex_arm'
 COORDINATES = ('shoulder', 'elbow')
 INPUTS = ('shoulder.torque', 'elbow.torque', 'recoil.x', 'recoil.y')
-PARAMETERS = ('base.length', 'upper_arm.length', 'upper_arm.mass', 'upper_arm.width', 'forearm.mass', 'forearm.length', 'forearm.width', 'gun.mass', 'gravity', 'shoulder_flexor.max_isometric_force', 'shoulder_flexor.optimal_fascicle_length', 'shoulder_flexor.max_fascicle_length', 'shoulder_flexor.c1', 'shoulder_flexor.k1', 'shoulder_flexor.Lr1', 'shoulder_flexor.eta', 'shoulder_flexor.c2', 'shoulder_flexor.k2', 'shoulder_flexor.Lr2', 'shoulder_flexor.cT', 'shoulder_flexor.kT', 'shoulder_flexor.LrT', 'shoulder_flexor.beta', 'shoulder_flexor.omega', 'shoulder_flexor.rho', 'shoulder_flexor.Vmax', 'shoulder_flexor.cV0', 'shoulder_flexor.cV1', 'shoulder_flexor.aV0', 'shoulder_flexor.aV1', 'shoulder_flexor.aV2', 'shoulder_flexor.bV', 'shoulder_flexor.af', 'shoulder_flexor.nf0', 'shoulder_flexor.nf1', 'shoulder_flexor.TL', 'shoulder_flexor.cY', 'shoulder_flexor.VY', 'shoulder_flexor.TY', 'shoulder_flexor.path_length', 'shoulder_flexor.shoulder.moment_arm', 'shoulder_flexor.activation', 'shoulder_extensor.max_isometric_force', 'shoulder_extensor.optimal_fascicle_length', 'shoulder_extensor.max_fascicle_length', 'shoulder_extensor.c1', 'shoulder_extensor.k1', 'shoulder_extensor.Lr1', 'shoulder_extensor.eta', 'shoulder_extensor.c2', 'shoulder_extensor.k2', 'shoulder_extensor.Lr2', 'shoulder_extensor.cT', 'shoulder_extensor.kT', 'shoulder_extensor.LrT', 'shoulder_extensor.beta', 'shoulder_extensor.omega', 'shoulder_extensor.rho', 'shoulder_extensor.Vmax', 'shoulder_extensor.cV0', 'shoulder_extensor.cV1', 'shoulder_extensor.aV0', 'shoulder_extensor.aV1', 'shoulder_extensor.aV2', 'shoulder_extensor.bV', 'shoulder_extensor.af', 'shoulder_extensor.nf0', 'shoulder_extensor.nf1', 'shoulder_extensor.TL', 'shoulder_extensor.cY', 'shoulder_extensor.VY', 'shoulder_extensor.TY', 'shoulder_extensor.path_length', 'shoulder_extensor.shoulder.moment_arm', 'shoulder_extensor.activation', 'elbow_flexor.max_isometric_force', 'elbow_flexor.optimal_fascicle_length', 'elbow_flexor.max_fascicle_length', 'elbow_flexor.c1', 'elbow_flexor.k1', 'elbow_flexor.Lr1', 'elbow_flexor.eta', 'elbow_flexor.c2', 'elbow_flexor.k2', 'elbow_flexor.Lr2', 'elbow_flexor.cT', 'elbow_flexor.kT', 'elbow_flexor.LrT', 'elbow_flexor.beta', 'elbow_flexor.omega', 'elbow_flexor.rho', 'elbow_flexor.Vmax', 'elbow_flexor.cV0', 'elbow_flexor.cV1', 'elbow_flexor.aV0', 'elbow_flexor.aV1', 'elbow_flexor.aV2', 'elbow_flexor.bV', 'elbow_flexor.af', 'elbow_flexor.nf0', 'elbow_flexor.nf1', 'elbow_flexor.TL', 'elbow_flexor.cY', 'elbow_flexor.VY', 'elbow_flexor.TY', 'elbow_flexor.path_length', 'elbow_flexor.elbow.moment_arm', 'elbow_flexor.activation', 'elbow_extensor.max_isometric_force', 'elbow_extensor.optimal_fascicle_length', 'elbow_extensor.max_fascicle_length', 'elbow_extensor.c1', 'elbow_extensor.k1', 'elbow_extensor.Lr1', 'elbow_extensor.eta', 'elbow_extensor.c2', 'elbow_extensor.k2', 'elbow_extensor.Lr2', 'elbow_extensor.cT', 'elbow_extensor.kT', 'elbow_extensor.LrT', 'elbow_extensor.beta', 'elbow_extensor.omega', 'elbow_extensor.rho', 'elbow_extensor.Vmax', 'elbow_extensor.cV0', 'elbow_extensor.cV1', 'elbow_extensor.aV0', 'elbow_extensor.aV1', 'elbow_extensor.aV2', 'elbow_extensor.bV', 'elbow_extensor.af', 'elbow_extensor.nf0', 'elbow_extensor.nf1', 'elbow_extensor.TL', 'elbow_extensor.cY', 'elbow_extensor.VY', 'elbow_extensor.TY', 'elbow_extensor.path_length', 'elbow_extensor.elbow.moment_arm', 'elbow_extensor.activation', 'biarticular_flexor.max_isometric_force', 'biarticular_flexor.optimal_fascicle_length', 'biarticular_flexor.max_fascicle_length', 'biarticular_flexor.c1', 'biarticular_flexor.k1', 'biarticular_flexor.Lr1', 'biarticular_flexor.eta', 'biarticular_flexor.c2', 'biarticular_flexor.k2', 'biarticular_flexor.Lr2', 'biarticular_flexor.cT', 'biarticular_flexor.kT', 'biarticular_flexor.LrT', 'biarticular_flexor.beta', 'biarticular_flexor.omega', 'biarticular_flexor.rho', 'biarticular_flexor.Vmax', 'biarticular_flexor.cV0', 'biarticular_flexor.cV1', 'biarticular_flexor.aV0', 'biarticular_flexor.aV1', 'biarticular_flexor.aV2', 'biarticular_flexor.bV', 'biarticular_flexor.af', 'biarticular_flexor.nf0', 'biarticular_flexor.nf1', 'biarticular_flexor.TL', 'biarticular_flexor.cY', 'biarticular_flexor.VY', 'biarticular_flexor.TY', 'biarticular_flexor.path_length', 'biarticular_flexor.shoulder.moment_arm', 'biarticular_flexor.elbow.moment_arm', 'biarticular_flexor.activation', 'biarticular_extensor.max_isometric_force', 'biarticular_extensor.optimal_fascicle_length', 'biarticular_extensor.max_fascicle_length', 'biarticular_extensor.c1', 'biarticular_extensor.k1', 'biarticular_extensor.Lr1', 'biarticular_extensor.eta', 'biarticular_extensor.c2', 'biarticular_extensor.k2', 'biarticular_extensor.Lr2', 'biarticular_extensor.cT', 'biarticular_extensor.kT', 'biarticular_extensor.LrT', 'biarticular_extensor.beta', 'biarticular_extensor.omega', 'biarticular_extensor.rho', 'biarticular_extensor.Vmax', 'biarticular_extensor.cV0', 'biarticular_extensor.cV1', 'biarticular_extensor.aV0', 'biarticular_extensor.aV1', 'biarticular_extensor.aV2', 'biarticular_extensor.bV', 'biarticular_extensor.af', 'biarticular_extensor.nf0', 'biarticular_extensor.nf1', 'biarticular_extensor.TL', 'biarticular_extensor.cY', 'biarticular_extensor.VY', 'biarticular_extensor.TY', 'biarticular_extensor.path_length', 'biarticular_extensor.shoulder.moment_arm', 'biarticular_extensor.elbow.moment_arm', 'biarticular_extensor.activation')
-PARAMETER_DEFAULTS = (0.45, 0.45, 2.0, 0.05, 2.0, 0.45, 0.05, 1.0, 9.81, 1000.0, 0.5, 0.65, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45, 0.19, 0.0, 1000.0, 0.5, 0.65, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45, -0.19, 0.0, 1000.0, 0.5, 0.65, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45, 0.19, 0.0, 1000.0, 0.5, 0.65, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45, -0.19, 0.0, 1000.0, 1.0, 1.3, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.9, 0.19, 0.19, 0.0, 1000.0, 1.0, 1.3, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.9, -0.19, -0.19, 0.0)
+PARAMETERS = ('base.length', 'upper_arm.length', 'upper_arm.mass', 'upper_arm.width', 'forearm.mass',
+    'forearm.length', 'forearm.width', 'gun.mass', 'gravity', 'shoulder_flexor.max_isometric_force',
+    'shoulder_flexor.optimal_fascicle_length', 'shoulder_flexor.max_fascicle_length', 'shoulder_flexor.c1',
+    'shoulder_flexor.k1', 'shoulder_flexor.Lr1', 'shoulder_flexor.eta', 'shoulder_flexor.c2',
+    'shoulder_flexor.k2', 'shoulder_flexor.Lr2', 'shoulder_flexor.cT', 'shoulder_flexor.kT',
+    'shoulder_flexor.LrT', 'shoulder_flexor.beta', 'shoulder_flexor.omega', 'shoulder_flexor.rho',
+    'shoulder_flexor.Vmax', 'shoulder_flexor.cV0', 'shoulder_flexor.cV1', 'shoulder_flexor.aV0',
+    'shoulder_flexor.aV1', 'shoulder_flexor.aV2', 'shoulder_flexor.bV', 'shoulder_flexor.af',
+    'shoulder_flexor.nf0', 'shoulder_flexor.nf1', 'shoulder_flexor.TL', 'shoulder_flexor.cY',
+    'shoulder_flexor.VY', 'shoulder_flexor.TY', 'shoulder_flexor.path_length',
+    'shoulder_flexor.shoulder.moment_arm', 'shoulder_flexor.activation',
+    'shoulder_extensor.max_isometric_force', 'shoulder_extensor.optimal_fascicle_length',
+    'shoulder_extensor.max_fascicle_length', 'shoulder_extensor.c1', 'shoulder_extensor.k1',
+    'shoulder_extensor.Lr1', 'shoulder_extensor.eta', 'shoulder_extensor.c2', 'shoulder_extensor.k2',
+    'shoulder_extensor.Lr2', 'shoulder_extensor.cT', 'shoulder_extensor.kT', 'shoulder_extensor.LrT',
+    'shoulder_extensor.beta', 'shoulder_extensor.omega', 'shoulder_extensor.rho', 'shoulder_extensor.Vmax',
+    'shoulder_extensor.cV0', 'shoulder_extensor.cV1', 'shoulder_extensor.aV0', 'shoulder_extensor.aV1',
+    'shoulder_extensor.aV2', 'shoulder_extensor.bV', 'shoulder_extensor.af', 'shoulder_extensor.nf0',
+    'shoulder_extensor.nf1', 'shoulder_extensor.TL', 'shoulder_extensor.cY', 'shoulder_extensor.VY',
+    'shoulder_extensor.TY', 'shoulder_extensor.path_length', 'shoulder_extensor.shoulder.moment_arm',
+    'shoulder_extensor.activation', 'elbow_flexor.max_isometric_force',
+    'elbow_flexor.optimal_fascicle_length', 'elbow_flexor.max_fascicle_length', 'elbow_flexor.c1',
+    'elbow_flexor.k1', 'elbow_flexor.Lr1', 'elbow_flexor.eta', 'elbow_flexor.c2', 'elbow_flexor.k2',
+    'elbow_flexor.Lr2', 'elbow_flexor.cT', 'elbow_flexor.kT', 'elbow_flexor.LrT', 'elbow_flexor.beta',
+    'elbow_flexor.omega', 'elbow_flexor.rho', 'elbow_flexor.Vmax', 'elbow_flexor.cV0', 'elbow_flexor.cV1',
+    'elbow_flexor.aV0', 'elbow_flexor.aV1', 'elbow_flexor.aV2', 'elbow_flexor.bV', 'elbow_flexor.af',
+    'elbow_flexor.nf0', 'elbow_flexor.nf1', 'elbow_flexor.TL', 'elbow_flexor.cY', 'elbow_flexor.VY',
+    'elbow_flexor.TY', 'elbow_flexor.path_length', 'elbow_flexor.elbow.moment_arm', 'elbow_flexor.activation',
+    'elbow_extensor.max_isometric_force', 'elbow_extensor.optimal_fascicle_length',
+    'elbow_extensor.max_fascicle_length', 'elbow_extensor.c1', 'elbow_extensor.k1', 'elbow_extensor.Lr1',
+    'elbow_extensor.eta', 'elbow_extensor.c2', 'elbow_extensor.k2', 'elbow_extensor.Lr2', 'elbow_extensor.cT',
+    'elbow_extensor.kT', 'elbow_extensor.LrT', 'elbow_extensor.beta', 'elbow_extensor.omega',
+    'elbow_extensor.rho', 'elbow_extensor.Vmax', 'elbow_extensor.cV0', 'elbow_extensor.cV1',
+    'elbow_extensor.aV0', 'elbow_extensor.aV1', 'elbow_extensor.aV2', 'elbow_extensor.bV',
+    'elbow_extensor.af', 'elbow_extensor.nf0', 'elbow_extensor.nf1', 'elbow_extensor.TL', 'elbow_extensor.cY',
+    'elbow_extensor.VY', 'elbow_extensor.TY', 'elbow_extensor.path_length', 'elbow_extensor.elbow.moment_arm',
+    'elbow_extensor.activation', 'biarticular_flexor.max_isometric_force',
+    'biarticular_flexor.optimal_fascicle_length', 'biarticular_flexor.max_fascicle_length',
+    'biarticular_flexor.c1', 'biarticular_flexor.k1', 'biarticular_flexor.Lr1', 'biarticular_flexor.eta',
+    'biarticular_flexor.c2', 'biarticular_flexor.k2', 'biarticular_flexor.Lr2', 'biarticular_flexor.cT',
+    'biarticular_flexor.kT', 'biarticular_flexor.LrT', 'biarticular_flexor.beta', 'biarticular_flexor.omega',
+    'biarticular_flexor.rho', 'biarticular_flexor.Vmax', 'biarticular_flexor.cV0', 'biarticular_flexor.cV1',
+    'biarticular_flexor.aV0', 'biarticular_flexor.aV1', 'biarticular_flexor.aV2', 'biarticular_flexor.bV',
+    'biarticular_flexor.af', 'biarticular_flexor.nf0', 'biarticular_flexor.nf1', 'biarticular_flexor.TL',
+    'biarticular_flexor.cY', 'biarticular_flexor.VY', 'biarticular_flexor.TY',
+    'biarticular_flexor.path_length', 'biarticular_flexor.shoulder.moment_arm',
+    'biarticular_flexor.elbow.moment_arm', 'biarticular_flexor.activation',
+    'biarticular_extensor.max_isometric_force', 'biarticular_extensor.optimal_fascicle_length',
+    'biarticular_extensor.max_fascicle_length', 'biarticular_extensor.c1', 'biarticular_extensor.k1',
+    'biarticular_extensor.Lr1', 'biarticular_extensor.eta', 'biarticular_extensor.c2',
+    'biarticular_extensor.k2', 'biarticular_extensor.Lr2', 'biarticular_extensor.cT',
+    'biarticular_extensor.kT', 'biarticular_extensor.LrT', 'biarticular_extensor.beta',
+    'biarticular_extensor.omega', 'biarticular_extensor.rho', 'biarticular_extensor.Vmax',
+    'biarticular_extensor.cV0', 'biarticular_extensor.cV1', 'biarticular_extensor.aV0',
+    'biarticular_extensor.aV1', 'biarticular_extensor.aV2', 'biarticular_extensor.bV',
+    'biarticular_extensor.af', 'biarticular_extensor.nf0', 'biarticular_extensor.nf1',
+    'biarticular_extensor.TL', 'biarticular_extensor.cY', 'biarticular_extensor.VY',
+    'biarticular_extensor.TY', 'biarticular_extensor.path_length', 'biarticular_extensor.shoulder.moment_arm',
+    'biarticular_extensor.elbow.moment_arm', 'biarticular_extensor.activation')
+PARAMETER_DEFAULTS = (0.45, 0.45, 2.0, 0.05, 2.0, 0.45, 0.05, 1.0, 9.81, 1000.0, 0.5, 0.65, 23.0, 0.046, 1.17,
+    0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18,
+    0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45, 0.19, 0.0, 1000.0, 0.5, 0.65, 23.0, 0.046, 1.17, 0.01,
+    -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56,
+    2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45, -0.19, 0.0, 1000.0, 0.5, 0.65, 23.0, 0.046, 1.17, 0.01, -0.02,
+    -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11,
+    5.0, 0.088, 0.35, 0.1, 0.2, 0.45, 0.19, 0.0, 1000.0, 0.5, 0.65, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7,
+    0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0,
+    0.088, 0.35, 0.1, 0.2, 0.45, -0.19, 0.0, 1000.0, 1.0, 1.3, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79,
+    27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088,
+    0.35, 0.1, 0.2, 0.9, 0.19, 0.19, 0.0, 1000.0, 1.0, 1.3, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8,
+    0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35,
+    0.1, 0.2, 0.9, -0.19, -0.19, 0.0)
 INITIAL_STATE = (1.5707963267948966, 1.5707963267948966, 0.0, 0.0)
 JOINT_RANGES = ((0.6981317007977318, 4.71238898038469), (0.0, 2.6179938779914944))
 POINTS = ('hand',)
 MUSCLE_STATES = ()
-MUSCLES = {'shoulder_flexor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.shoulder', 'torque.shoulder'), 'shoulder_extensor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.shoulder', 'torque.shoulder'), 'elbow_flexor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.elbow', 'torque.elbow'), 'elbow_extensor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.elbow', 'torque.elbow'), 'biarticular_flexor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.shoulder', 'torque.shoulder', 'moment_arm.elbow', 'torque.elbow'), 'biarticular_extensor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.shoulder', 'torque.shoulder', 'moment_arm.elbow', 'torque.elbow')}
+MUSCLES = {'shoulder_flexor': ('activation', 'force_length', 'force_velocity', 'passive_stretch',
+    'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length',
+    'fascicle_velocity', 'force', 'moment_arm.shoulder', 'torque.shoulder'), 'shoulder_extensor':
+    ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression',
+    'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force',
+    'moment_arm.shoulder', 'torque.shoulder'), 'elbow_flexor': ('activation', 'force_length',
+    'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length',
+    'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.elbow', 'torque.elbow'),
+    'elbow_extensor': ('activation', 'force_length', 'force_velocity', 'passive_stretch',
+    'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length',
+    'fascicle_velocity', 'force', 'moment_arm.elbow', 'torque.elbow'), 'biarticular_flexor': ('activation',
+    'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force',
+    'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.shoulder',
+    'torque.shoulder', 'moment_arm.elbow', 'torque.elbow'), 'biarticular_extensor': ('activation',
+    'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force',
+    'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.shoulder',
+    'torque.shoulder', 'moment_arm.elbow', 'torque.elbow')}
 #: Indices in x of the fascicle lengths of compliant-tendon muscles (solved for equilibrium).
 EQUILIBRIUM_STATES = ()
 
@@ -251,7 +337,10 @@ def expressions(q, u, z, r, p):
     x6 = ca.exp(-ca.if_else((x5 == 0), 0, x5**p[24]))
     x7 = p[40]*u[0]
     x8 = x0*x7
-    x9 = ca.if_else((x8 >= 0), (p[25] + x8)/(p[25] - x8*(p[26] + p[27]*x4)), (p[31] + x8*(p[28] + p[29]*x4 + p[30]*x2**2/p[10]**2))/(p[31] - x8))
+    x9 = (
+        ca.if_else((x8 >= 0), (p[25] + x8)/(p[25] - x8*(p[26] + p[27]*x4)), (p[31] + x8*(p[28] + p[29]*x4 +
+        p[30]*x2**2/p[10]**2))/(p[31] - x8))
+    )
     x10 = p[12]*p[13]*ca.log(ca.exp((-p[14] + x2/p[11])/p[13]) + 1) - p[15]*x8
     x11 = p[9]*ca.fmax(0, p[41]*(x3 + x6*x9) + x10)
     x12 = 1/p[43]
@@ -262,7 +351,10 @@ def expressions(q, u, z, r, p):
     x17 = ca.exp(-ca.if_else((x16 == 0), 0, x16**p[57]))
     x18 = p[73]*u[0]
     x19 = x12*x18
-    x20 = ca.if_else((x19 >= 0), (p[58] + x19)/(p[58] - x19*(p[59] + p[60]*x15)), (p[64] + x19*(p[61] + p[62]*x15 + p[63]*x13**2/p[43]**2))/(p[64] - x19))
+    x20 = (
+        ca.if_else((x19 >= 0), (p[58] + x19)/(p[58] - x19*(p[59] + p[60]*x15)), (p[64] + x19*(p[61] +
+        p[62]*x15 + p[63]*x13**2/p[43]**2))/(p[64] - x19))
+    )
     x21 = p[45]*p[46]*ca.log(ca.exp((-p[47] + x13/p[44])/p[46]) + 1) - p[48]*x19
     x22 = p[42]*ca.fmax(0, p[74]*(x14 + x17*x20) + x21)
     x23 = 1/p[76]
@@ -275,7 +367,10 @@ def expressions(q, u, z, r, p):
     x30 = p[106]*u[1]
     x31 = x23*x30
     x32 = x23*x26
-    x33 = ca.if_else((x31 >= 0), (p[91] + x31)/(p[91] - x31*(p[92] + p[93]*x32)), (p[97] + x31*(p[94] + p[95]*x32 + p[96]*x26**2/p[76]**2))/(p[97] - x31))
+    x33 = (
+        ca.if_else((x31 >= 0), (p[91] + x31)/(p[91] - x31*(p[92] + p[93]*x32)), (p[97] + x31*(p[94] +
+        p[95]*x32 + p[96]*x26**2/p[76]**2))/(p[97] - x31))
+    )
     x34 = p[78]*p[79]*ca.log(ca.exp((-p[80] + x26/p[77])/p[79]) + 1) - p[81]*x31
     x35 = p[75]*ca.fmax(0, p[107]*(x27 + x29*x33) + x34)
     x36 = 1/p[109]
@@ -287,7 +382,10 @@ def expressions(q, u, z, r, p):
     x42 = p[139]*u[1]
     x43 = x36*x42
     x44 = x36*x38
-    x45 = ca.if_else((x43 >= 0), (p[124] + x43)/(p[124] - x43*(p[125] + p[126]*x44)), (p[130] + x43*(p[127] + p[128]*x44 + p[129]*x38**2/p[109]**2))/(p[130] - x43))
+    x45 = (
+        ca.if_else((x43 >= 0), (p[124] + x43)/(p[124] - x43*(p[125] + p[126]*x44)), (p[130] + x43*(p[127] +
+        p[128]*x44 + p[129]*x38**2/p[109]**2))/(p[130] - x43))
+    )
     x46 = p[111]*p[112]*ca.log(ca.exp((-p[113] + x38/p[110])/p[112]) + 1) - p[114]*x43
     x47 = p[108]*ca.fmax(0, p[140]*(x39 + x41*x45) + x46)
     x48 = 1/p[142]
@@ -299,7 +397,10 @@ def expressions(q, u, z, r, p):
     x54 = -p[173]*u[1] - p[172]*u[0]
     x55 = x48*x54
     x56 = x48*x50
-    x57 = ca.if_else((x55 <= 0), (p[157] - x55)/(p[157] + x55*(p[158] + p[159]*x56)), (p[163] - x55*(p[160] + p[161]*x56 + p[162]*x50**2/p[142]**2))/(p[163] + x55))
+    x57 = (
+        ca.if_else((x55 <= 0), (p[157] - x55)/(p[157] + x55*(p[158] + p[159]*x56)), (p[163] - x55*(p[160] +
+        p[161]*x56 + p[162]*x50**2/p[142]**2))/(p[163] + x55))
+    )
     x58 = p[144]*p[145]*ca.log(ca.exp((-p[146] + x50/p[143])/p[145]) + 1) + p[147]*x55
     x59 = p[141]*ca.fmax(0, p[174]*(x51 + x53*x57) + x58)
     x60 = 1/p[176]
@@ -311,7 +412,10 @@ def expressions(q, u, z, r, p):
     x66 = -p[207]*u[1] - p[206]*u[0]
     x67 = x60*x66
     x68 = x60*x62
-    x69 = ca.if_else((x67 <= 0), (p[191] - x67)/(p[191] + x67*(p[192] + p[193]*x68)), (p[197] - x67*(p[194] + p[195]*x68 + p[196]*x62**2/p[176]**2))/(p[197] + x67))
+    x69 = (
+        ca.if_else((x67 <= 0), (p[191] - x67)/(p[191] + x67*(p[192] + p[193]*x68)), (p[197] - x67*(p[194] +
+        p[195]*x68 + p[196]*x62**2/p[176]**2))/(p[197] + x67))
+    )
     x70 = p[178]*p[179]*ca.log(ca.exp((-p[180] + x62/p[177])/p[179]) + 1) + p[181]*x67
     x71 = p[175]*ca.fmax(0, p[208]*(x63 + x65*x69) + x70)
     x72 = p[4] + p[7]
@@ -439,12 +543,39 @@ def expressions(q, u, z, r, p):
         "mass_matrix": [[k32, k33], [k33, k4]],
         "forcing": [r[0] - k28 + x96 + x97 + x98 + x99, r[1] - k24 + x100 + x101 + x102 + x103],
         "points": [([-p[0] - x106 + 0.45, x110], [x113, x116], [[x109, x108], [x117, -x105]])],
-        "kinetic_energy": (1/2)*p[7]*(x113**2 + x116**2) + x73*(x118*x82**2 + x118*x84**2) + x75*((x111 + (1/2)*x112)**2 + (-x114 - 1/2*x115)**2) + (1/24)*x79*x92 + (1/24)*x81*x91**2,
+        "kinetic_energy": (1/2)*p[7]*(x113**2 + x116**2) + x73*(x118*x82**2 + x118*x84**2) + x75*((x111 +
+            (1/2)*x112)**2 + (-x114 - 1/2*x115)**2) + (1/24)*x79*x92 + (1/24)*x81*x91**2,
         "potential_energy": p[4]*p[8]*(-x107 - 1/2*x108) + p[8]*p[7]*x110 - 1/2*x107*x93,
         "state_rates": [],
-        "muscles": {'shoulder_flexor': {'activation': p[41], 'force_length': x6, 'force_velocity': x9, 'passive_stretch': p[9]*x10, 'thick_filament_compression': p[41]*p[9]*x3, 'contractile_force': x11, 'path_length': x2, 'path_velocity': x119, 'fascicle_length': x2, 'fascicle_velocity': x119, 'force': x11, 'moment_arm.shoulder': p[40], 'torque.shoulder': p[40]*x11}, 'shoulder_extensor': {'activation': p[74], 'force_length': x17, 'force_velocity': x20, 'passive_stretch': p[42]*x21, 'thick_filament_compression': p[74]*p[42]*x14, 'contractile_force': x22, 'path_length': x13, 'path_velocity': x120, 'fascicle_length': x13, 'fascicle_velocity': x120, 'force': x22, 'moment_arm.shoulder': p[73], 'torque.shoulder': p[73]*x22}, 'elbow_flexor': {'activation': p[107], 'force_length': x29, 'force_velocity': x33, 'passive_stretch': p[75]*x34, 'thick_filament_compression': p[107]*p[75]*x27, 'contractile_force': x35, 'path_length': x26, 'path_velocity': x121, 'fascicle_length': x26, 'fascicle_velocity': x121, 'force': x35, 'moment_arm.elbow': p[106], 'torque.elbow': p[106]*x35}, 'elbow_extensor': {'activation': p[140], 'force_length': x41, 'force_velocity': x45, 'passive_stretch': p[108]*x46, 'thick_filament_compression': p[140]*p[108]*x39, 'contractile_force': x47, 'path_length': x38, 'path_velocity': x122, 'fascicle_length': x38, 'fascicle_velocity': x122, 'force': x47, 'moment_arm.elbow': p[139], 'torque.elbow': p[139]*x47}, 'biarticular_flexor': {'activation': p[174], 'force_length': x53, 'force_velocity': x57, 'passive_stretch': p[141]*x58, 'thick_filament_compression': p[174]*p[141]*x51, 'contractile_force': x59, 'path_length': x50, 'path_velocity': x54, 'fascicle_length': x50, 'fascicle_velocity': x54, 'force': x59, 'moment_arm.shoulder': p[172], 'torque.shoulder': p[172]*x59, 'moment_arm.elbow': p[173], 'torque.elbow': p[173]*x59}, 'biarticular_extensor': {'activation': p[208], 'force_length': x65, 'force_velocity': x69, 'passive_stretch': p[175]*x70, 'thick_filament_compression': p[208]*p[175]*x63, 'contractile_force': x71, 'path_length': x62, 'path_velocity': x66, 'fascicle_length': x62, 'fascicle_velocity': x66, 'force': x71, 'moment_arm.shoulder': p[206], 'torque.shoulder': p[206]*x71, 'moment_arm.elbow': p[207], 'torque.elbow': p[207]*x71}},
+        "muscles": {'shoulder_flexor': {'activation': p[41], 'force_length': x6, 'force_velocity': x9,
+            'passive_stretch': p[9]*x10, 'thick_filament_compression': p[41]*p[9]*x3, 'contractile_force':
+            x11, 'path_length': x2, 'path_velocity': x119, 'fascicle_length': x2, 'fascicle_velocity': x119,
+            'force': x11, 'moment_arm.shoulder': p[40], 'torque.shoulder': p[40]*x11}, 'shoulder_extensor':
+            {'activation': p[74], 'force_length': x17, 'force_velocity': x20, 'passive_stretch': p[42]*x21,
+            'thick_filament_compression': p[74]*p[42]*x14, 'contractile_force': x22, 'path_length': x13,
+            'path_velocity': x120, 'fascicle_length': x13, 'fascicle_velocity': x120, 'force': x22,
+            'moment_arm.shoulder': p[73], 'torque.shoulder': p[73]*x22}, 'elbow_flexor': {'activation':
+            p[107], 'force_length': x29, 'force_velocity': x33, 'passive_stretch': p[75]*x34,
+            'thick_filament_compression': p[107]*p[75]*x27, 'contractile_force': x35, 'path_length': x26,
+            'path_velocity': x121, 'fascicle_length': x26, 'fascicle_velocity': x121, 'force': x35,
+            'moment_arm.elbow': p[106], 'torque.elbow': p[106]*x35}, 'elbow_extensor': {'activation': p[140],
+            'force_length': x41, 'force_velocity': x45, 'passive_stretch': p[108]*x46,
+            'thick_filament_compression': p[140]*p[108]*x39, 'contractile_force': x47, 'path_length': x38,
+            'path_velocity': x122, 'fascicle_length': x38, 'fascicle_velocity': x122, 'force': x47,
+            'moment_arm.elbow': p[139], 'torque.elbow': p[139]*x47}, 'biarticular_flexor': {'activation':
+            p[174], 'force_length': x53, 'force_velocity': x57, 'passive_stretch': p[141]*x58,
+            'thick_filament_compression': p[174]*p[141]*x51, 'contractile_force': x59, 'path_length': x50,
+            'path_velocity': x54, 'fascicle_length': x50, 'fascicle_velocity': x54, 'force': x59,
+            'moment_arm.shoulder': p[172], 'torque.shoulder': p[172]*x59, 'moment_arm.elbow': p[173],
+            'torque.elbow': p[173]*x59}, 'biarticular_extensor': {'activation': p[208], 'force_length': x65,
+            'force_velocity': x69, 'passive_stretch': p[175]*x70, 'thick_filament_compression':
+            p[208]*p[175]*x63, 'contractile_force': x71, 'path_length': x62, 'path_velocity': x66,
+            'fascicle_length': x62, 'fascicle_velocity': x66, 'force': x71, 'moment_arm.shoulder': p[206],
+            'torque.shoulder': p[206]*x71, 'moment_arm.elbow': p[207], 'torque.elbow': p[207]*x71}},
         "equilibrium": [],
-        "forces_by_source": {'gravity': [-g18, -g16], 'velocity_products': [-c26, -c22], 'joint_limits': [0, 0], 'inputs': [r[2]*x109 + r[3]*x117 + r[0], r[1] + r[2]*x108 - r[3]*x105], 'muscles': [[x99, 0], [x98, 0], [0, x103], [0, x102], [x97, x101], [x96, x100]]},
+        "forces_by_source": {'gravity': [-g18, -g16], 'velocity_products': [-c26, -c22], 'joint_limits': [0,
+            0], 'inputs': [r[2]*x109 + r[3]*x117 + r[0], r[1] + r[2]*x108 - r[3]*x105], 'muscles': [[x99, 0],
+            [x98, 0], [0, x103], [0, x102], [x97, x101], [x96, x100]]},
     }
 
 

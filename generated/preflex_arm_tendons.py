@@ -13,13 +13,116 @@ import casadi as ca
 NAME = 'preflex_arm_tendons'
 COORDINATES = ('shoulder', 'elbow')
 INPUTS = ('shoulder.torque', 'elbow.torque', 'recoil.x', 'recoil.y')
-PARAMETERS = ('base.length', 'upper_arm.length', 'upper_arm.mass', 'upper_arm.width', 'forearm.mass', 'forearm.length', 'forearm.width', 'gun.mass', 'gravity', 'shoulder_flexor.max_isometric_force', 'shoulder_flexor.optimal_fascicle_length', 'shoulder_flexor.max_fascicle_length', 'shoulder_flexor.c1', 'shoulder_flexor.k1', 'shoulder_flexor.Lr1', 'shoulder_flexor.eta', 'shoulder_flexor.c2', 'shoulder_flexor.k2', 'shoulder_flexor.Lr2', 'shoulder_flexor.cT', 'shoulder_flexor.kT', 'shoulder_flexor.LrT', 'shoulder_flexor.beta', 'shoulder_flexor.omega', 'shoulder_flexor.rho', 'shoulder_flexor.Vmax', 'shoulder_flexor.cV0', 'shoulder_flexor.cV1', 'shoulder_flexor.aV0', 'shoulder_flexor.aV1', 'shoulder_flexor.aV2', 'shoulder_flexor.bV', 'shoulder_flexor.af', 'shoulder_flexor.nf0', 'shoulder_flexor.nf1', 'shoulder_flexor.TL', 'shoulder_flexor.cY', 'shoulder_flexor.VY', 'shoulder_flexor.TY', 'shoulder_flexor.path_length', 'shoulder_flexor.shoulder.moment_arm', 'shoulder_flexor.tendon_length', 'shoulder_flexor.activation', 'shoulder_flexor.junction_mass', 'shoulder_extensor.max_isometric_force', 'shoulder_extensor.optimal_fascicle_length', 'shoulder_extensor.max_fascicle_length', 'shoulder_extensor.c1', 'shoulder_extensor.k1', 'shoulder_extensor.Lr1', 'shoulder_extensor.eta', 'shoulder_extensor.c2', 'shoulder_extensor.k2', 'shoulder_extensor.Lr2', 'shoulder_extensor.cT', 'shoulder_extensor.kT', 'shoulder_extensor.LrT', 'shoulder_extensor.beta', 'shoulder_extensor.omega', 'shoulder_extensor.rho', 'shoulder_extensor.Vmax', 'shoulder_extensor.cV0', 'shoulder_extensor.cV1', 'shoulder_extensor.aV0', 'shoulder_extensor.aV1', 'shoulder_extensor.aV2', 'shoulder_extensor.bV', 'shoulder_extensor.af', 'shoulder_extensor.nf0', 'shoulder_extensor.nf1', 'shoulder_extensor.TL', 'shoulder_extensor.cY', 'shoulder_extensor.VY', 'shoulder_extensor.TY', 'shoulder_extensor.path_length', 'shoulder_extensor.shoulder.moment_arm', 'shoulder_extensor.tendon_length', 'shoulder_extensor.activation', 'shoulder_extensor.junction_mass', 'elbow_flexor.max_isometric_force', 'elbow_flexor.optimal_fascicle_length', 'elbow_flexor.max_fascicle_length', 'elbow_flexor.c1', 'elbow_flexor.k1', 'elbow_flexor.Lr1', 'elbow_flexor.eta', 'elbow_flexor.c2', 'elbow_flexor.k2', 'elbow_flexor.Lr2', 'elbow_flexor.cT', 'elbow_flexor.kT', 'elbow_flexor.LrT', 'elbow_flexor.beta', 'elbow_flexor.omega', 'elbow_flexor.rho', 'elbow_flexor.Vmax', 'elbow_flexor.cV0', 'elbow_flexor.cV1', 'elbow_flexor.aV0', 'elbow_flexor.aV1', 'elbow_flexor.aV2', 'elbow_flexor.bV', 'elbow_flexor.af', 'elbow_flexor.nf0', 'elbow_flexor.nf1', 'elbow_flexor.TL', 'elbow_flexor.cY', 'elbow_flexor.VY', 'elbow_flexor.TY', 'elbow_flexor.path_length', 'elbow_flexor.elbow.moment_arm', 'elbow_flexor.tendon_length', 'elbow_flexor.activation', 'elbow_flexor.junction_mass', 'elbow_extensor.max_isometric_force', 'elbow_extensor.optimal_fascicle_length', 'elbow_extensor.max_fascicle_length', 'elbow_extensor.c1', 'elbow_extensor.k1', 'elbow_extensor.Lr1', 'elbow_extensor.eta', 'elbow_extensor.c2', 'elbow_extensor.k2', 'elbow_extensor.Lr2', 'elbow_extensor.cT', 'elbow_extensor.kT', 'elbow_extensor.LrT', 'elbow_extensor.beta', 'elbow_extensor.omega', 'elbow_extensor.rho', 'elbow_extensor.Vmax', 'elbow_extensor.cV0', 'elbow_extensor.cV1', 'elbow_extensor.aV0', 'elbow_extensor.aV1', 'elbow_extensor.aV2', 'elbow_extensor.bV', 'elbow_extensor.af', 'elbow_extensor.nf0', 'elbow_extensor.nf1', 'elbow_extensor.TL', 'elbow_extensor.cY', 'elbow_extensor.VY', 'elbow_extensor.TY', 'elbow_extensor.path_length', 'elbow_extensor.elbow.moment_arm', 'elbow_extensor.tendon_length', 'elbow_extensor.activation', 'elbow_extensor.junction_mass', 'biarticular_flexor.max_isometric_force', 'biarticular_flexor.optimal_fascicle_length', 'biarticular_flexor.max_fascicle_length', 'biarticular_flexor.c1', 'biarticular_flexor.k1', 'biarticular_flexor.Lr1', 'biarticular_flexor.eta', 'biarticular_flexor.c2', 'biarticular_flexor.k2', 'biarticular_flexor.Lr2', 'biarticular_flexor.cT', 'biarticular_flexor.kT', 'biarticular_flexor.LrT', 'biarticular_flexor.beta', 'biarticular_flexor.omega', 'biarticular_flexor.rho', 'biarticular_flexor.Vmax', 'biarticular_flexor.cV0', 'biarticular_flexor.cV1', 'biarticular_flexor.aV0', 'biarticular_flexor.aV1', 'biarticular_flexor.aV2', 'biarticular_flexor.bV', 'biarticular_flexor.af', 'biarticular_flexor.nf0', 'biarticular_flexor.nf1', 'biarticular_flexor.TL', 'biarticular_flexor.cY', 'biarticular_flexor.VY', 'biarticular_flexor.TY', 'biarticular_flexor.path_length', 'biarticular_flexor.shoulder.moment_arm', 'biarticular_flexor.elbow.moment_arm', 'biarticular_flexor.tendon_length', 'biarticular_flexor.activation', 'biarticular_flexor.junction_mass', 'biarticular_extensor.max_isometric_force', 'biarticular_extensor.optimal_fascicle_length', 'biarticular_extensor.max_fascicle_length', 'biarticular_extensor.c1', 'biarticular_extensor.k1', 'biarticular_extensor.Lr1', 'biarticular_extensor.eta', 'biarticular_extensor.c2', 'biarticular_extensor.k2', 'biarticular_extensor.Lr2', 'biarticular_extensor.cT', 'biarticular_extensor.kT', 'biarticular_extensor.LrT', 'biarticular_extensor.beta', 'biarticular_extensor.omega', 'biarticular_extensor.rho', 'biarticular_extensor.Vmax', 'biarticular_extensor.cV0', 'biarticular_extensor.cV1', 'biarticular_extensor.aV0', 'biarticular_extensor.aV1', 'biarticular_extensor.aV2', 'biarticular_extensor.bV', 'biarticular_extensor.af', 'biarticular_extensor.nf0', 'biarticular_extensor.nf1', 'biarticular_extensor.TL', 'biarticular_extensor.cY', 'biarticular_extensor.VY', 'biarticular_extensor.TY', 'biarticular_extensor.path_length', 'biarticular_extensor.shoulder.moment_arm', 'biarticular_extensor.elbow.moment_arm', 'biarticular_extensor.tendon_length', 'biarticular_extensor.activation', 'biarticular_extensor.junction_mass')
-PARAMETER_DEFAULTS = (0.45, 0.45, 2.0, 0.05, 2.0, 0.45, 0.05, 1.0, 9.81, 3000.0, 0.16666666666666666, 0.21666666666666667, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45834101581079745, 0.06333333333333334, 0.3333333333333333, 0.0, 0.5, 3000.0, 0.16666666666666666, 0.21666666666666667, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45834101581079745, -0.06333333333333334, 0.3333333333333333, 0.0, 0.5, 3000.0, 0.16666666666666666, 0.21666666666666667, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45834101581079745, 0.06333333333333334, 0.3333333333333333, 0.0, 0.5, 3000.0, 0.16666666666666666, 0.21666666666666667, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45834101581079745, -0.06333333333333334, 0.3333333333333333, 0.0, 0.5, 3000.0, 0.3333333333333333, 0.43333333333333335, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.9166820316215949, 0.06333333333333334, 0.06333333333333334, 0.6666666666666666, 0.0, 1.0, 3000.0, 0.3333333333333333, 0.43333333333333335, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.9166820316215949, -0.06333333333333334, -0.06333333333333334, 0.6666666666666666, 0.0, 1.0)
-INITIAL_STATE = (1.5707963267948966, 1.5707963267948966, 0.0, 0.0, 0.15, 0.0, 0.15, 0.0, 0.15, 0.0, 0.15, 0.0, 0.3, 0.0, 0.3, 0.0)
+PARAMETERS = ('base.length', 'upper_arm.length', 'upper_arm.mass', 'upper_arm.width', 'forearm.mass',
+    'forearm.length', 'forearm.width', 'gun.mass', 'gravity', 'shoulder_flexor.max_isometric_force',
+    'shoulder_flexor.optimal_fascicle_length', 'shoulder_flexor.max_fascicle_length', 'shoulder_flexor.c1',
+    'shoulder_flexor.k1', 'shoulder_flexor.Lr1', 'shoulder_flexor.eta', 'shoulder_flexor.c2',
+    'shoulder_flexor.k2', 'shoulder_flexor.Lr2', 'shoulder_flexor.cT', 'shoulder_flexor.kT',
+    'shoulder_flexor.LrT', 'shoulder_flexor.beta', 'shoulder_flexor.omega', 'shoulder_flexor.rho',
+    'shoulder_flexor.Vmax', 'shoulder_flexor.cV0', 'shoulder_flexor.cV1', 'shoulder_flexor.aV0',
+    'shoulder_flexor.aV1', 'shoulder_flexor.aV2', 'shoulder_flexor.bV', 'shoulder_flexor.af',
+    'shoulder_flexor.nf0', 'shoulder_flexor.nf1', 'shoulder_flexor.TL', 'shoulder_flexor.cY',
+    'shoulder_flexor.VY', 'shoulder_flexor.TY', 'shoulder_flexor.path_length',
+    'shoulder_flexor.shoulder.moment_arm', 'shoulder_flexor.tendon_length', 'shoulder_flexor.activation',
+    'shoulder_flexor.junction_mass', 'shoulder_extensor.max_isometric_force',
+    'shoulder_extensor.optimal_fascicle_length', 'shoulder_extensor.max_fascicle_length',
+    'shoulder_extensor.c1', 'shoulder_extensor.k1', 'shoulder_extensor.Lr1', 'shoulder_extensor.eta',
+    'shoulder_extensor.c2', 'shoulder_extensor.k2', 'shoulder_extensor.Lr2', 'shoulder_extensor.cT',
+    'shoulder_extensor.kT', 'shoulder_extensor.LrT', 'shoulder_extensor.beta', 'shoulder_extensor.omega',
+    'shoulder_extensor.rho', 'shoulder_extensor.Vmax', 'shoulder_extensor.cV0', 'shoulder_extensor.cV1',
+    'shoulder_extensor.aV0', 'shoulder_extensor.aV1', 'shoulder_extensor.aV2', 'shoulder_extensor.bV',
+    'shoulder_extensor.af', 'shoulder_extensor.nf0', 'shoulder_extensor.nf1', 'shoulder_extensor.TL',
+    'shoulder_extensor.cY', 'shoulder_extensor.VY', 'shoulder_extensor.TY', 'shoulder_extensor.path_length',
+    'shoulder_extensor.shoulder.moment_arm', 'shoulder_extensor.tendon_length',
+    'shoulder_extensor.activation', 'shoulder_extensor.junction_mass', 'elbow_flexor.max_isometric_force',
+    'elbow_flexor.optimal_fascicle_length', 'elbow_flexor.max_fascicle_length', 'elbow_flexor.c1',
+    'elbow_flexor.k1', 'elbow_flexor.Lr1', 'elbow_flexor.eta', 'elbow_flexor.c2', 'elbow_flexor.k2',
+    'elbow_flexor.Lr2', 'elbow_flexor.cT', 'elbow_flexor.kT', 'elbow_flexor.LrT', 'elbow_flexor.beta',
+    'elbow_flexor.omega', 'elbow_flexor.rho', 'elbow_flexor.Vmax', 'elbow_flexor.cV0', 'elbow_flexor.cV1',
+    'elbow_flexor.aV0', 'elbow_flexor.aV1', 'elbow_flexor.aV2', 'elbow_flexor.bV', 'elbow_flexor.af',
+    'elbow_flexor.nf0', 'elbow_flexor.nf1', 'elbow_flexor.TL', 'elbow_flexor.cY', 'elbow_flexor.VY',
+    'elbow_flexor.TY', 'elbow_flexor.path_length', 'elbow_flexor.elbow.moment_arm',
+    'elbow_flexor.tendon_length', 'elbow_flexor.activation', 'elbow_flexor.junction_mass',
+    'elbow_extensor.max_isometric_force', 'elbow_extensor.optimal_fascicle_length',
+    'elbow_extensor.max_fascicle_length', 'elbow_extensor.c1', 'elbow_extensor.k1', 'elbow_extensor.Lr1',
+    'elbow_extensor.eta', 'elbow_extensor.c2', 'elbow_extensor.k2', 'elbow_extensor.Lr2', 'elbow_extensor.cT',
+    'elbow_extensor.kT', 'elbow_extensor.LrT', 'elbow_extensor.beta', 'elbow_extensor.omega',
+    'elbow_extensor.rho', 'elbow_extensor.Vmax', 'elbow_extensor.cV0', 'elbow_extensor.cV1',
+    'elbow_extensor.aV0', 'elbow_extensor.aV1', 'elbow_extensor.aV2', 'elbow_extensor.bV',
+    'elbow_extensor.af', 'elbow_extensor.nf0', 'elbow_extensor.nf1', 'elbow_extensor.TL', 'elbow_extensor.cY',
+    'elbow_extensor.VY', 'elbow_extensor.TY', 'elbow_extensor.path_length', 'elbow_extensor.elbow.moment_arm',
+    'elbow_extensor.tendon_length', 'elbow_extensor.activation', 'elbow_extensor.junction_mass',
+    'biarticular_flexor.max_isometric_force', 'biarticular_flexor.optimal_fascicle_length',
+    'biarticular_flexor.max_fascicle_length', 'biarticular_flexor.c1', 'biarticular_flexor.k1',
+    'biarticular_flexor.Lr1', 'biarticular_flexor.eta', 'biarticular_flexor.c2', 'biarticular_flexor.k2',
+    'biarticular_flexor.Lr2', 'biarticular_flexor.cT', 'biarticular_flexor.kT', 'biarticular_flexor.LrT',
+    'biarticular_flexor.beta', 'biarticular_flexor.omega', 'biarticular_flexor.rho',
+    'biarticular_flexor.Vmax', 'biarticular_flexor.cV0', 'biarticular_flexor.cV1', 'biarticular_flexor.aV0',
+    'biarticular_flexor.aV1', 'biarticular_flexor.aV2', 'biarticular_flexor.bV', 'biarticular_flexor.af',
+    'biarticular_flexor.nf0', 'biarticular_flexor.nf1', 'biarticular_flexor.TL', 'biarticular_flexor.cY',
+    'biarticular_flexor.VY', 'biarticular_flexor.TY', 'biarticular_flexor.path_length',
+    'biarticular_flexor.shoulder.moment_arm', 'biarticular_flexor.elbow.moment_arm',
+    'biarticular_flexor.tendon_length', 'biarticular_flexor.activation', 'biarticular_flexor.junction_mass',
+    'biarticular_extensor.max_isometric_force', 'biarticular_extensor.optimal_fascicle_length',
+    'biarticular_extensor.max_fascicle_length', 'biarticular_extensor.c1', 'biarticular_extensor.k1',
+    'biarticular_extensor.Lr1', 'biarticular_extensor.eta', 'biarticular_extensor.c2',
+    'biarticular_extensor.k2', 'biarticular_extensor.Lr2', 'biarticular_extensor.cT',
+    'biarticular_extensor.kT', 'biarticular_extensor.LrT', 'biarticular_extensor.beta',
+    'biarticular_extensor.omega', 'biarticular_extensor.rho', 'biarticular_extensor.Vmax',
+    'biarticular_extensor.cV0', 'biarticular_extensor.cV1', 'biarticular_extensor.aV0',
+    'biarticular_extensor.aV1', 'biarticular_extensor.aV2', 'biarticular_extensor.bV',
+    'biarticular_extensor.af', 'biarticular_extensor.nf0', 'biarticular_extensor.nf1',
+    'biarticular_extensor.TL', 'biarticular_extensor.cY', 'biarticular_extensor.VY',
+    'biarticular_extensor.TY', 'biarticular_extensor.path_length', 'biarticular_extensor.shoulder.moment_arm',
+    'biarticular_extensor.elbow.moment_arm', 'biarticular_extensor.tendon_length',
+    'biarticular_extensor.activation', 'biarticular_extensor.junction_mass')
+PARAMETER_DEFAULTS = (0.45, 0.45, 2.0, 0.05, 2.0, 0.45, 0.05, 1.0, 9.81, 3000.0, 0.16666666666666666,
+    0.21666666666666667, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62,
+    -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45834101581079745,
+    0.06333333333333334, 0.3333333333333333, 0.0, 0.5, 3000.0, 0.16666666666666666, 0.21666666666666667, 23.0,
+    0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41,
+    -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45834101581079745, -0.06333333333333334,
+    0.3333333333333333, 0.0, 0.5, 3000.0, 0.16666666666666666, 0.21666666666666667, 23.0, 0.046, 1.17, 0.01,
+    -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56,
+    2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45834101581079745, 0.06333333333333334, 0.3333333333333333, 0.0, 0.5,
+    3000.0, 0.16666666666666666, 0.21666666666666667, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8,
+    0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35,
+    0.1, 0.2, 0.45834101581079745, -0.06333333333333334, 0.3333333333333333, 0.0, 0.5, 3000.0,
+    0.3333333333333333, 0.43333333333333335, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964,
+    2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2,
+    0.9166820316215949, 0.06333333333333334, 0.06333333333333334, 0.6666666666666666, 0.0, 1.0, 3000.0,
+    0.3333333333333333, 0.43333333333333335, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964,
+    2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2,
+    0.9166820316215949, -0.06333333333333334, -0.06333333333333334, 0.6666666666666666, 0.0, 1.0)
+INITIAL_STATE = (1.5707963267948966, 1.5707963267948966, 0.0, 0.0, 0.15, 0.0, 0.15, 0.0, 0.15, 0.0, 0.15, 0.0,
+    0.3, 0.0, 0.3, 0.0)
 JOINT_RANGES = ((0.6981317007977318, 4.71238898038469), (0.0, 2.6179938779914944))
 POINTS = ('hand',)
-MUSCLE_STATES = ('shoulder_flexor.fascicle_length', 'shoulder_flexor.fascicle_velocity', 'shoulder_extensor.fascicle_length', 'shoulder_extensor.fascicle_velocity', 'elbow_flexor.fascicle_length', 'elbow_flexor.fascicle_velocity', 'elbow_extensor.fascicle_length', 'elbow_extensor.fascicle_velocity', 'biarticular_flexor.fascicle_length', 'biarticular_flexor.fascicle_velocity', 'biarticular_extensor.fascicle_length', 'biarticular_extensor.fascicle_velocity')
-MUSCLES = {'shoulder_flexor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'tendon_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.shoulder', 'torque.shoulder'), 'shoulder_extensor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'tendon_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.shoulder', 'torque.shoulder'), 'elbow_flexor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'tendon_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.elbow', 'torque.elbow'), 'elbow_extensor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'tendon_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.elbow', 'torque.elbow'), 'biarticular_flexor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'tendon_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.shoulder', 'torque.shoulder', 'moment_arm.elbow', 'torque.elbow'), 'biarticular_extensor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'tendon_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.shoulder', 'torque.shoulder', 'moment_arm.elbow', 'torque.elbow')}
+MUSCLE_STATES = ('shoulder_flexor.fascicle_length', 'shoulder_flexor.fascicle_velocity',
+    'shoulder_extensor.fascicle_length', 'shoulder_extensor.fascicle_velocity',
+    'elbow_flexor.fascicle_length', 'elbow_flexor.fascicle_velocity', 'elbow_extensor.fascicle_length',
+    'elbow_extensor.fascicle_velocity', 'biarticular_flexor.fascicle_length',
+    'biarticular_flexor.fascicle_velocity', 'biarticular_extensor.fascicle_length',
+    'biarticular_extensor.fascicle_velocity')
+MUSCLES = {'shoulder_flexor': ('activation', 'force_length', 'force_velocity', 'passive_stretch',
+    'thick_filament_compression', 'contractile_force', 'tendon_force', 'path_length', 'path_velocity',
+    'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.shoulder', 'torque.shoulder'),
+    'shoulder_extensor': ('activation', 'force_length', 'force_velocity', 'passive_stretch',
+    'thick_filament_compression', 'contractile_force', 'tendon_force', 'path_length', 'path_velocity',
+    'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.shoulder', 'torque.shoulder'),
+    'elbow_flexor': ('activation', 'force_length', 'force_velocity', 'passive_stretch',
+    'thick_filament_compression', 'contractile_force', 'tendon_force', 'path_length', 'path_velocity',
+    'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.elbow', 'torque.elbow'), 'elbow_extensor':
+    ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression',
+    'contractile_force', 'tendon_force', 'path_length', 'path_velocity', 'fascicle_length',
+    'fascicle_velocity', 'force', 'moment_arm.elbow', 'torque.elbow'), 'biarticular_flexor': ('activation',
+    'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force',
+    'tendon_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force',
+    'moment_arm.shoulder', 'torque.shoulder', 'moment_arm.elbow', 'torque.elbow'), 'biarticular_extensor':
+    ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression',
+    'contractile_force', 'tendon_force', 'path_length', 'path_velocity', 'fascicle_length',
+    'fascicle_velocity', 'force', 'moment_arm.shoulder', 'torque.shoulder', 'moment_arm.elbow',
+    'torque.elbow')}
 #: Indices in x of the fascicle lengths of compliant-tendon muscles (solved for equilibrium).
 EQUILIBRIUM_STATES = (4, 6, 8, 10, 12, 14)
 
@@ -336,7 +439,10 @@ def expressions(q, u, z, r, p):
     x64 = ca.fabs((x63**p[22] - 1)/p[23])
     x65 = ca.exp(-ca.if_else((x64 == 0), 0, x64**p[24]))
     x66 = z[1]*x61
-    x67 = ca.if_else((x66 <= 0), (p[25] - x66)/(p[25] + x66*(p[26] + p[27]*x63)), (p[31] - x66*(p[28] + p[29]*x63 + p[30]*z[0]**2/p[10]**2))/(p[31] + x66))
+    x67 = (
+        ca.if_else((x66 <= 0), (p[25] - x66)/(p[25] + x66*(p[26] + p[27]*x63)), (p[31] - x66*(p[28] +
+        p[29]*x63 + p[30]*z[0]**2/p[10]**2))/(p[31] + x66))
+    )
     x68 = p[12]*p[13]*ca.log(ca.exp((-p[14] + z[0]/p[11])/p[13]) + 1)
     x69 = p[15]*x66 + x68
     x70 = p[9]*ca.fmax(0, p[42]*(x62 + x65*x67) + x69)
@@ -346,7 +452,10 @@ def expressions(q, u, z, r, p):
     x74 = ca.fabs((x73**p[57] - 1)/p[58])
     x75 = ca.exp(-ca.if_else((x74 == 0), 0, x74**p[59]))
     x76 = z[3]*x71
-    x77 = ca.if_else((x76 <= 0), (p[60] - x76)/(p[60] + x76*(p[61] + p[62]*x73)), (p[66] - x76*(p[63] + p[64]*x73 + p[65]*z[2]**2/p[45]**2))/(p[66] + x76))
+    x77 = (
+        ca.if_else((x76 <= 0), (p[60] - x76)/(p[60] + x76*(p[61] + p[62]*x73)), (p[66] - x76*(p[63] +
+        p[64]*x73 + p[65]*z[2]**2/p[45]**2))/(p[66] + x76))
+    )
     x78 = p[47]*p[48]*ca.log(ca.exp((-p[49] + z[2]/p[46])/p[48]) + 1)
     x79 = p[50]*x76 + x78
     x80 = p[44]*ca.fmax(0, p[77]*(x72 + x75*x77) + x79)
@@ -356,7 +465,10 @@ def expressions(q, u, z, r, p):
     x84 = ca.fabs((x83**p[92] - 1)/p[93])
     x85 = ca.exp(-ca.if_else((x84 == 0), 0, x84**p[94]))
     x86 = z[5]*x81
-    x87 = ca.if_else((x86 <= 0), (p[95] - x86)/(p[95] + x86*(p[96] + p[97]*x83)), (p[101] - x86*(p[98] + p[99]*x83 + p[100]*z[4]**2/p[80]**2))/(p[101] + x86))
+    x87 = (
+        ca.if_else((x86 <= 0), (p[95] - x86)/(p[95] + x86*(p[96] + p[97]*x83)), (p[101] - x86*(p[98] +
+        p[99]*x83 + p[100]*z[4]**2/p[80]**2))/(p[101] + x86))
+    )
     x88 = p[82]*p[83]*ca.log(ca.exp((-p[84] + z[4]/p[81])/p[83]) + 1)
     x89 = p[85]*x86 + x88
     x90 = p[79]*ca.fmax(0, p[112]*(x82 + x85*x87) + x89)
@@ -366,7 +478,10 @@ def expressions(q, u, z, r, p):
     x94 = ca.fabs((x93**p[127] - 1)/p[128])
     x95 = ca.exp(-ca.if_else((x94 == 0), 0, x94**p[129]))
     x96 = z[7]*x91
-    x97 = ca.if_else((x96 <= 0), (p[130] - x96)/(p[130] + x96*(p[131] + p[132]*x93)), (p[136] - x96*(p[133] + p[134]*x93 + p[135]*z[6]**2/p[115]**2))/(p[136] + x96))
+    x97 = (
+        ca.if_else((x96 <= 0), (p[130] - x96)/(p[130] + x96*(p[131] + p[132]*x93)), (p[136] - x96*(p[133] +
+        p[134]*x93 + p[135]*z[6]**2/p[115]**2))/(p[136] + x96))
+    )
     x98 = p[117]*p[118]*ca.log(ca.exp((-p[119] + z[6]/p[116])/p[118]) + 1)
     x99 = p[120]*x96 + x98
     x100 = p[114]*ca.fmax(0, p[147]*(x92 + x95*x97) + x99)
@@ -376,7 +491,10 @@ def expressions(q, u, z, r, p):
     x104 = ca.fabs((x103**p[162] - 1)/p[163])
     x105 = ca.exp(-ca.if_else((x104 == 0), 0, x104**p[164]))
     x106 = z[9]*x101
-    x107 = ca.if_else((x106 <= 0), (p[165] - x106)/(p[165] + x106*(p[166] + p[167]*x103)), (p[171] - x106*(p[168] + p[169]*x103 + p[170]*z[8]**2/p[150]**2))/(p[171] + x106))
+    x107 = (
+        ca.if_else((x106 <= 0), (p[165] - x106)/(p[165] + x106*(p[166] + p[167]*x103)), (p[171] - x106*(p[168]
+        + p[169]*x103 + p[170]*z[8]**2/p[150]**2))/(p[171] + x106))
+    )
     x108 = p[152]*p[153]*ca.log(ca.exp((-p[154] + z[8]/p[151])/p[153]) + 1)
     x109 = p[155]*x106 + x108
     x110 = p[149]*ca.fmax(0, p[183]*(x102 + x105*x107) + x109)
@@ -386,7 +504,10 @@ def expressions(q, u, z, r, p):
     x114 = ca.fabs((x113**p[198] - 1)/p[199])
     x115 = ca.exp(-ca.if_else((x114 == 0), 0, x114**p[200]))
     x116 = z[11]*x111
-    x117 = ca.if_else((x116 <= 0), (p[201] - x116)/(p[201] + x116*(p[202] + p[203]*x113)), (p[207] - x116*(p[204] + p[205]*x113 + p[206]*z[10]**2/p[186]**2))/(p[207] + x116))
+    x117 = (
+        ca.if_else((x116 <= 0), (p[201] - x116)/(p[201] + x116*(p[202] + p[203]*x113)), (p[207] - x116*(p[204]
+        + p[205]*x113 + p[206]*z[10]**2/p[186]**2))/(p[207] + x116))
+    )
     x118 = p[188]*p[189]*ca.log(ca.exp((-p[190] + z[10]/p[187])/p[189]) + 1)
     x119 = p[191]*x116 + x118
     x120 = p[185]*ca.fmax(0, p[219]*(x112 + x115*x117) + x119)
@@ -449,12 +570,46 @@ def expressions(q, u, z, r, p):
         "mass_matrix": [[k32, k33], [k33, k4]],
         "forcing": [r[0] - k28 + x38 + x39 + x40 + x41, r[1] - k24 + x42 + x43 + x44 + x45],
         "points": [([-p[0] - x48 + 0.45, x52], [x55, x58], [[x51, x50], [x59, -x47]])],
-        "kinetic_energy": (1/2)*p[7]*(x55**2 + x58**2) + x15*(x24**2*x60 + x26**2*x60) + x17*((x53 + (1/2)*x54)**2 + (-x56 - 1/2*x57)**2) + (1/24)*x21*x34 + (1/24)*x23*x33**2,
+        "kinetic_energy": (1/2)*p[7]*(x55**2 + x58**2) + x15*(x24**2*x60 + x26**2*x60) + x17*((x53 +
+            (1/2)*x54)**2 + (-x56 - 1/2*x57)**2) + (1/24)*x21*x34 + (1/24)*x23*x33**2,
         "potential_energy": p[4]*p[8]*(-x49 - 1/2*x50) + p[8]*p[7]*x52 - 1/2*x35*x49,
-        "state_rates": [z[1], (x2 - x70)/p[43], z[3], (x4 - x80)/p[78], z[5], (x7 - x90)/p[113], z[7], (-x100 + x9)/p[148], z[9], (x11 - x110)/p[184], z[11], (-x120 + x13)/p[220]],
-        "muscles": {'shoulder_flexor': {'activation': p[42], 'force_length': x65, 'force_velocity': x67, 'passive_stretch': p[9]*x69, 'thick_filament_compression': p[42]*p[9]*x62, 'contractile_force': x70, 'tendon_force': x2, 'path_length': p[39] - x1, 'path_velocity': -p[40]*u[0], 'fascicle_length': z[0], 'fascicle_velocity': z[1], 'force': x2, 'moment_arm.shoulder': p[40], 'torque.shoulder': p[40]*x2}, 'shoulder_extensor': {'activation': p[77], 'force_length': x75, 'force_velocity': x77, 'passive_stretch': p[44]*x79, 'thick_filament_compression': p[77]*p[44]*x72, 'contractile_force': x80, 'tendon_force': x4, 'path_length': p[74] - x3, 'path_velocity': -p[75]*u[0], 'fascicle_length': z[2], 'fascicle_velocity': z[3], 'force': x4, 'moment_arm.shoulder': p[75], 'torque.shoulder': p[75]*x4}, 'elbow_flexor': {'activation': p[112], 'force_length': x85, 'force_velocity': x87, 'passive_stretch': p[79]*x89, 'thick_filament_compression': p[112]*p[79]*x82, 'contractile_force': x90, 'tendon_force': x7, 'path_length': -x6, 'path_velocity': -p[110]*u[1], 'fascicle_length': z[4], 'fascicle_velocity': z[5], 'force': x7, 'moment_arm.elbow': p[110], 'torque.elbow': p[110]*x7}, 'elbow_extensor': {'activation': p[147], 'force_length': x95, 'force_velocity': x97, 'passive_stretch': p[114]*x99, 'thick_filament_compression': p[147]*p[114]*x92, 'contractile_force': x100, 'tendon_force': x9, 'path_length': -x8, 'path_velocity': -p[145]*u[1], 'fascicle_length': z[6], 'fascicle_velocity': z[7], 'force': x9, 'moment_arm.elbow': p[145], 'torque.elbow': p[145]*x9}, 'biarticular_flexor': {'activation': p[183], 'force_length': x105, 'force_velocity': x107, 'passive_stretch': p[149]*x109, 'thick_filament_compression': p[183]*p[149]*x102, 'contractile_force': x110, 'tendon_force': x11, 'path_length': -x10, 'path_velocity': -p[181]*u[1] - p[180]*u[0], 'fascicle_length': z[8], 'fascicle_velocity': z[9], 'force': x11, 'moment_arm.shoulder': p[180], 'torque.shoulder': p[180]*x11, 'moment_arm.elbow': p[181], 'torque.elbow': p[181]*x11}, 'biarticular_extensor': {'activation': p[219], 'force_length': x115, 'force_velocity': x117, 'passive_stretch': p[185]*x119, 'thick_filament_compression': p[219]*p[185]*x112, 'contractile_force': x120, 'tendon_force': x13, 'path_length': -x12, 'path_velocity': -p[217]*u[1] - p[216]*u[0], 'fascicle_length': z[10], 'fascicle_velocity': z[11], 'force': x13, 'moment_arm.shoulder': p[216], 'torque.shoulder': p[216]*x13, 'moment_arm.elbow': p[217], 'torque.elbow': p[217]*x13}},
-        "equilibrium": [-p[9]*ca.fmax(0, p[42]*(x62 + x65) + x68) + x2, -p[44]*ca.fmax(0, p[77]*(x72 + x75) + x78) + x4, -p[79]*ca.fmax(0, p[112]*(x82 + x85) + x88) + x7, -p[114]*ca.fmax(0, p[147]*(x92 + x95) + x98) + x9, -p[149]*ca.fmax(0, p[183]*(x102 + x105) + x108) + x11, -p[185]*ca.fmax(0, p[219]*(x112 + x115) + x118) + x13],
-        "forces_by_source": {'gravity': [-g18, -g16], 'velocity_products': [-c26, -c22], 'joint_limits': [0, 0], 'inputs': [r[2]*x51 + r[3]*x59 + r[0], r[1] + r[2]*x50 - r[3]*x47], 'muscles': [[x41, 0], [x40, 0], [0, x45], [0, x44], [x39, x43], [x38, x42]]},
+        "state_rates": [z[1], (x2 - x70)/p[43], z[3], (x4 - x80)/p[78], z[5], (x7 - x90)/p[113], z[7], (-x100
+            + x9)/p[148], z[9], (x11 - x110)/p[184], z[11], (-x120 + x13)/p[220]],
+        "muscles": {'shoulder_flexor': {'activation': p[42], 'force_length': x65, 'force_velocity': x67,
+            'passive_stretch': p[9]*x69, 'thick_filament_compression': p[42]*p[9]*x62, 'contractile_force':
+            x70, 'tendon_force': x2, 'path_length': p[39] - x1, 'path_velocity': -p[40]*u[0],
+            'fascicle_length': z[0], 'fascicle_velocity': z[1], 'force': x2, 'moment_arm.shoulder': p[40],
+            'torque.shoulder': p[40]*x2}, 'shoulder_extensor': {'activation': p[77], 'force_length': x75,
+            'force_velocity': x77, 'passive_stretch': p[44]*x79, 'thick_filament_compression':
+            p[77]*p[44]*x72, 'contractile_force': x80, 'tendon_force': x4, 'path_length': p[74] - x3,
+            'path_velocity': -p[75]*u[0], 'fascicle_length': z[2], 'fascicle_velocity': z[3], 'force': x4,
+            'moment_arm.shoulder': p[75], 'torque.shoulder': p[75]*x4}, 'elbow_flexor': {'activation': p[112],
+            'force_length': x85, 'force_velocity': x87, 'passive_stretch': p[79]*x89,
+            'thick_filament_compression': p[112]*p[79]*x82, 'contractile_force': x90, 'tendon_force': x7,
+            'path_length': -x6, 'path_velocity': -p[110]*u[1], 'fascicle_length': z[4], 'fascicle_velocity':
+            z[5], 'force': x7, 'moment_arm.elbow': p[110], 'torque.elbow': p[110]*x7}, 'elbow_extensor':
+            {'activation': p[147], 'force_length': x95, 'force_velocity': x97, 'passive_stretch': p[114]*x99,
+            'thick_filament_compression': p[147]*p[114]*x92, 'contractile_force': x100, 'tendon_force': x9,
+            'path_length': -x8, 'path_velocity': -p[145]*u[1], 'fascicle_length': z[6], 'fascicle_velocity':
+            z[7], 'force': x9, 'moment_arm.elbow': p[145], 'torque.elbow': p[145]*x9}, 'biarticular_flexor':
+            {'activation': p[183], 'force_length': x105, 'force_velocity': x107, 'passive_stretch':
+            p[149]*x109, 'thick_filament_compression': p[183]*p[149]*x102, 'contractile_force': x110,
+            'tendon_force': x11, 'path_length': -x10, 'path_velocity': -p[181]*u[1] - p[180]*u[0],
+            'fascicle_length': z[8], 'fascicle_velocity': z[9], 'force': x11, 'moment_arm.shoulder': p[180],
+            'torque.shoulder': p[180]*x11, 'moment_arm.elbow': p[181], 'torque.elbow': p[181]*x11},
+            'biarticular_extensor': {'activation': p[219], 'force_length': x115, 'force_velocity': x117,
+            'passive_stretch': p[185]*x119, 'thick_filament_compression': p[219]*p[185]*x112,
+            'contractile_force': x120, 'tendon_force': x13, 'path_length': -x12, 'path_velocity': -p[217]*u[1]
+            - p[216]*u[0], 'fascicle_length': z[10], 'fascicle_velocity': z[11], 'force': x13,
+            'moment_arm.shoulder': p[216], 'torque.shoulder': p[216]*x13, 'moment_arm.elbow': p[217],
+            'torque.elbow': p[217]*x13}},
+        "equilibrium": [-p[9]*ca.fmax(0, p[42]*(x62 + x65) + x68) + x2, -p[44]*ca.fmax(0, p[77]*(x72 + x75) +
+            x78) + x4, -p[79]*ca.fmax(0, p[112]*(x82 + x85) + x88) + x7, -p[114]*ca.fmax(0, p[147]*(x92 + x95)
+            + x98) + x9, -p[149]*ca.fmax(0, p[183]*(x102 + x105) + x108) + x11, -p[185]*ca.fmax(0,
+            p[219]*(x112 + x115) + x118) + x13],
+        "forces_by_source": {'gravity': [-g18, -g16], 'velocity_products': [-c26, -c22], 'joint_limits': [0,
+            0], 'inputs': [r[2]*x51 + r[3]*x59 + r[0], r[1] + r[2]*x50 - r[3]*x47], 'muscles': [[x41, 0],
+            [x40, 0], [0, x45], [0, x44], [x39, x43], [x38, x42]]},
     }
 
 

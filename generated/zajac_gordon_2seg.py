@@ -13,7 +13,8 @@ import casadi as ca
 NAME = 'zajac_gordon_2seg'
 COORDINATES = ('ankle',)
 INPUTS = ('ankle.torque',)
-PARAMETERS = ('ankle.location_x', 'ankle.location_y', 'body.mass', 'body.length', 'body.com', 'body.inertia', 'gravity')
+PARAMETERS = ('ankle.location_x', 'ankle.location_y', 'body.mass', 'body.length', 'body.com', 'body.inertia',
+    'gravity')
 PARAMETER_DEFAULTS = (0.05, 0.08, 67.97, 1.68, 0.971, 11.0, 9.81)
 INITIAL_STATE = (1.5707963267948966, 0.0)
 JOINT_RANGES = ((1.2217304763960306, 2.443460952792061),)
@@ -72,7 +73,8 @@ def expressions(q, u, z, r, p):
         "state_rates": [],
         "muscles": {},
         "equilibrium": [],
-        "forces_by_source": {'gravity': [-g7], 'velocity_products': [0], 'joint_limits': [0], 'inputs': [r[0]], 'muscles': []},
+        "forces_by_source": {'gravity': [-g7], 'velocity_products': [0], 'joint_limits': [0], 'inputs':
+            [r[0]], 'muscles': []},
     }
 
 

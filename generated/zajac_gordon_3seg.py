@@ -13,7 +13,8 @@ import casadi as ca
 NAME = 'zajac_gordon_3seg'
 COORDINATES = ('ankle', 'knee')
 INPUTS = ('ankle.torque', 'knee.torque')
-PARAMETERS = ('ankle.location_x', 'ankle.location_y', 'shank.length', 'shank.mass', 'shank.com', 'shank.inertia', 'body.mass', 'body.length', 'body.com', 'body.inertia', 'gravity')
+PARAMETERS = ('ankle.location_x', 'ankle.location_y', 'shank.length', 'shank.mass', 'shank.com',
+    'shank.inertia', 'body.mass', 'body.length', 'body.com', 'body.inertia', 'gravity')
 PARAMETER_DEFAULTS = (0.05, 0.08, 0.43, 6.51, 0.244, 0.11, 61.46, 1.25, 0.618, 7.09, 9.81)
 INITIAL_STATE = (1.5707963267948966, 0.0, 0.0, 0.0)
 JOINT_RANGES = ((1.2217304763960306, 2.443460952792061), (-0.08726646259971647, 2.0943951023931953))
@@ -131,12 +132,14 @@ def expressions(q, u, z, r, p):
         "mass_matrix": [[k29, k30], [k30, k3]],
         "forcing": [r[0] - k25, r[1] - k21],
         "points": [([p[0] + x16, p[1] + x19], [-x18*x8 - x20, x15*x8 + x21], [[-x19, -x18], [x16, x15]])],
-        "kinetic_energy": (1/2)*p[9]*x8**2 + (1/2)*p[6]*((-x20 - x23*x8)**2 + (p[8]*x6*x8 + x21)**2) + (1/2)*p[5]*x9 + (1/2)*p[3]*(x22*x3**2 + x22*x4**2),
+        "kinetic_energy": (1/2)*p[9]*x8**2 + (1/2)*p[6]*((-x20 - x23*x8)**2 + (p[8]*x6*x8 + x21)**2) +
+            (1/2)*p[5]*x9 + (1/2)*p[3]*(x22*x3**2 + x22*x4**2),
         "potential_energy": x10*(p[1] + p[4]*x4) + x13*(p[1] + x17 + x23),
         "state_rates": [],
         "muscles": {},
         "equilibrium": [],
-        "forces_by_source": {'gravity': [-g17, -g15], 'velocity_products': [-c25, -c21], 'joint_limits': [0, 0], 'inputs': [r[0], r[1]], 'muscles': []},
+        "forces_by_source": {'gravity': [-g17, -g15], 'velocity_products': [-c25, -c21], 'joint_limits': [0,
+            0], 'inputs': [r[0], r[1]], 'muscles': []},
     }
 
 

@@ -13,13 +13,25 @@ import casadi as ca
 NAME = 'zajac_gordon_3seg_soleus'
 COORDINATES = ('ankle', 'knee')
 INPUTS = ('ankle.torque', 'knee.torque')
-PARAMETERS = ('ankle.location_x', 'ankle.location_y', 'shank.length', 'shank.mass', 'shank.com', 'shank.inertia', 'body.mass', 'body.length', 'body.com', 'body.inertia', 'gravity', 'soleus.max_isometric_force', 'soleus.optimal_fascicle_length', 'soleus.max_fascicle_length', 'soleus.c1', 'soleus.k1', 'soleus.Lr1', 'soleus.eta', 'soleus.c2', 'soleus.k2', 'soleus.Lr2', 'soleus.cT', 'soleus.kT', 'soleus.LrT', 'soleus.beta', 'soleus.omega', 'soleus.rho', 'soleus.Vmax', 'soleus.cV0', 'soleus.cV1', 'soleus.aV0', 'soleus.aV1', 'soleus.aV2', 'soleus.bV', 'soleus.af', 'soleus.nf0', 'soleus.nf1', 'soleus.TL', 'soleus.Tf1', 'soleus.Tf2', 'soleus.Tf3', 'soleus.Tf4', 'soleus.cY', 'soleus.VY', 'soleus.TY', 'soleus.path_length', 'soleus.ankle.moment_arm', 'soleus.tendon_length', 'soleus.activation')
-PARAMETER_DEFAULTS = (0.05, 0.08, 0.43, 6.51, 0.244, 0.11, 61.46, 1.25, 0.618, 7.09, 9.81, 3000.0, 0.04, 0.052, 23.0, 0.046, 1.17, 0.01, -0.02, -21.0, 0.7, 27.8, 0.0047, 0.964, 2.3, 1.12, 1.62, -7.88, 5.88, 0.0, -4.7, 8.41, -5.34, 0.35, 0.56, 2.1, 5.0, 0.088, 0.0343, 0.0227, 0.047, 0.0252, 0.35, 0.1, 0.2, 0.29, 0.05, 0.25, 0.2)
+PARAMETERS = ('ankle.location_x', 'ankle.location_y', 'shank.length', 'shank.mass', 'shank.com',
+    'shank.inertia', 'body.mass', 'body.length', 'body.com', 'body.inertia', 'gravity',
+    'soleus.max_isometric_force', 'soleus.optimal_fascicle_length', 'soleus.max_fascicle_length', 'soleus.c1',
+    'soleus.k1', 'soleus.Lr1', 'soleus.eta', 'soleus.c2', 'soleus.k2', 'soleus.Lr2', 'soleus.cT', 'soleus.kT',
+    'soleus.LrT', 'soleus.beta', 'soleus.omega', 'soleus.rho', 'soleus.Vmax', 'soleus.cV0', 'soleus.cV1',
+    'soleus.aV0', 'soleus.aV1', 'soleus.aV2', 'soleus.bV', 'soleus.af', 'soleus.nf0', 'soleus.nf1',
+    'soleus.TL', 'soleus.Tf1', 'soleus.Tf2', 'soleus.Tf3', 'soleus.Tf4', 'soleus.cY', 'soleus.VY',
+    'soleus.TY', 'soleus.path_length', 'soleus.ankle.moment_arm', 'soleus.tendon_length', 'soleus.activation')
+PARAMETER_DEFAULTS = (0.05, 0.08, 0.43, 6.51, 0.244, 0.11, 61.46, 1.25, 0.618, 7.09, 9.81, 3000.0, 0.04,
+    0.052, 23.0, 0.046, 1.17, 0.01, -0.02, -21.0, 0.7, 27.8, 0.0047, 0.964, 2.3, 1.12, 1.62, -7.88, 5.88, 0.0,
+    -4.7, 8.41, -5.34, 0.35, 0.56, 2.1, 5.0, 0.088, 0.0343, 0.0227, 0.047, 0.0252, 0.35, 0.1, 0.2, 0.29, 0.05,
+    0.25, 0.2)
 INITIAL_STATE = (1.5707963267948966, 0.0, 0.0, 0.0)
 JOINT_RANGES = ((1.2217304763960306, 2.443460952792061), (-0.08726646259971647, 2.0943951023931953))
 POINTS = ('head',)
 MUSCLE_STATES = ()
-MUSCLES = {'soleus': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.ankle', 'torque.ankle')}
+MUSCLES = {'soleus': ('activation', 'force_length', 'force_velocity', 'passive_stretch',
+    'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length',
+    'fascicle_velocity', 'force', 'moment_arm.ankle', 'torque.ankle')}
 #: Indices in x of the fascicle lengths of compliant-tendon muscles (solved for equilibrium).
 EQUILIBRIUM_STATES = ()
 
@@ -94,7 +106,10 @@ def expressions(q, u, z, r, p):
     x9 = ca.fabs(((-x0*x5)**p[24] - 1)/p[25])
     x10 = ca.exp(-ca.if_else((x9 == 0), 0, x9**p[26]))
     x11 = x0*x6
-    x12 = ca.if_else((x2 >= 0), (p[27] + x2)/(p[27] - x2*(p[28] + p[29]*x11)), (p[33] + x2*(p[30] + p[31]*x11 + p[32]*x6**2/p[12]**2))/(p[33] - x2))
+    x12 = (
+        ca.if_else((x2 >= 0), (p[27] + x2)/(p[27] - x2*(p[28] + p[29]*x11)), (p[33] + x2*(p[30] + p[31]*x11 +
+        p[32]*x6**2/p[12]**2))/(p[33] - x2))
+    )
     x13 = p[11]*ca.fmax(0, p[48]*(x10*x12 + x8) + p[14]*p[15]*x7 - x3)
     x14 = p[4]*p[3]
     x15 = p[8]*p[6]
@@ -186,12 +201,17 @@ def expressions(q, u, z, r, p):
         "mass_matrix": [[k29, k30], [k30, k3]],
         "forcing": [r[0] - k25 + x28, r[1] - k21],
         "points": [([p[0] + x31, p[1] + x34], [-x22*x33 - x35, x22*x30 + x36], [[-x34, -x33], [x31, x30]])],
-        "kinetic_energy": (1/2)*p[9]*x22**2 + (1/2)*p[6]*((-x22*x38 - x35)**2 + (p[8]*x20*x22 + x36)**2) + (1/2)*p[5]*x23 + (1/2)*p[3]*(x17**2*x37 + x18**2*x37),
+        "kinetic_energy": (1/2)*p[9]*x22**2 + (1/2)*p[6]*((-x22*x38 - x35)**2 + (p[8]*x20*x22 + x36)**2) +
+            (1/2)*p[5]*x23 + (1/2)*p[3]*(x17**2*x37 + x18**2*x37),
         "potential_energy": x24*(p[1] + p[4]*x18) + x27*(p[1] + x32 + x38),
         "state_rates": [],
-        "muscles": {'soleus': {'activation': p[48], 'force_length': x10, 'force_velocity': x12, 'passive_stretch': p[11]*(p[14]*p[15]*x7 - x3), 'thick_filament_compression': p[48]*p[11]*x8, 'contractile_force': x13, 'path_length': -x4, 'path_velocity': x39, 'fascicle_length': x6, 'fascicle_velocity': x39, 'force': x13, 'moment_arm.ankle': p[46], 'torque.ankle': p[46]*x13}},
+        "muscles": {'soleus': {'activation': p[48], 'force_length': x10, 'force_velocity': x12,
+            'passive_stretch': p[11]*(p[14]*p[15]*x7 - x3), 'thick_filament_compression': p[48]*p[11]*x8,
+            'contractile_force': x13, 'path_length': -x4, 'path_velocity': x39, 'fascicle_length': x6,
+            'fascicle_velocity': x39, 'force': x13, 'moment_arm.ankle': p[46], 'torque.ankle': p[46]*x13}},
         "equilibrium": [],
-        "forces_by_source": {'gravity': [-g17, -g15], 'velocity_products': [-c25, -c21], 'joint_limits': [0, 0], 'inputs': [r[0], r[1]], 'muscles': [[x28, 0]]},
+        "forces_by_source": {'gravity': [-g17, -g15], 'velocity_products': [-c25, -c21], 'joint_limits': [0,
+            0], 'inputs': [r[0], r[1]], 'muscles': [[x28, 0]]},
     }
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import re
 import string
+import textwrap
 from importlib import resources
 from pathlib import Path
 
@@ -105,6 +106,31 @@ def _evaluation_order(definitions: dict[sympy.Symbol, sympy.Expr]) -> list[sympy
     return order
 
 
+#: Generated assignments longer than this many characters are wrapped (inside parentheses).
+LINE_WIDTH = 110
+
+
+def _assignment(name: str, expression: str) -> str:
+    """``    name = expression`` as one line, or wrapped in parentheses at the spaces between tokens
+    (printed expressions have spaces only between tokens, so the code means the same)."""
+    line = f"    {name} = {expression}"
+    if len(line) <= LINE_WIDTH:
+        return line
+    lines = textwrap.wrap(expression, LINE_WIDTH - 8, break_long_words=False, break_on_hyphens=False)
+    return f"    {name} = (\n" + "\n".join(f"        {part}" for part in lines) + "\n    )"
+
+
+def _wrapped(text: str, column: int, indent: int) -> str:
+    """Printed code ``text`` (a bracketed value starting at ``column``) wrapped at the spaces between
+    its tokens into lines of at most :data:`LINE_WIDTH`, continuation lines indented ``indent``.
+    Only for text whose string literals hold no spaces (model names are identifiers)."""
+    if column + len(text) <= LINE_WIDTH:
+        return text
+    lines = textwrap.wrap(text, LINE_WIDTH, initial_indent=" " * column, subsequent_indent=" " * indent,
+                          break_long_words=False, break_on_hyphens=False)
+    return "\n".join(lines)[column:]
+
+
 def module_template() -> string.Template:
     """The generated module's template, read from the installed package data."""
     source = resources.files(TEMPLATE_PACKAGE).joinpath(MODULE_TEMPLATE)
@@ -166,7 +192,7 @@ def generate_module(model: SymbolicModel) -> str:
     # The parameters are used as p[i]; a comment names each (nothing else in the module does).
     parameter_comments = [f"    # p[{i}]: {parameter.name}" for i, parameter in enumerate(model.parameters)]
     body = "\n".join(parameter_comments + [
-        f"    {printer.doprint(symbol)} = {printer.doprint(definitions[symbol])}" for symbol in _evaluation_order(definitions)
+        _assignment(printer.doprint(symbol), printer.doprint(definitions[symbol])) for symbol in _evaluation_order(definitions)
     ]) or "    pass"
     printed = [printer.doprint(e) for e in reduced[len(definitions_in):]]
     cursor = 0
@@ -211,28 +237,28 @@ def generate_module(model: SymbolicModel) -> str:
         # The file name goes into a docstring: keep only harmless characters (it is not code).
         source_file=re.sub(r"[^A-Za-z0-9._-]", "_", Path(spec.file).name),
         spec_sha256=spec_digest(model),
-        coordinates=repr(model.coordinate_names),
-        inputs=repr(model.input_names),
-        parameters=repr(model.parameter_names),
-        parameter_defaults=repr(tuple(p.default for p in model.parameters)),
-        initial_state=repr(model.initial_state()),
-        joint_ranges=repr(tuple(c.range for c in spec.coordinates)),
-        points=repr(tuple(model.points)),
+        coordinates=_wrapped(repr(model.coordinate_names), 14, 4),
+        inputs=_wrapped(repr(model.input_names), 9, 4),
+        parameters=_wrapped(repr(model.parameter_names), 13, 4),
+        parameter_defaults=_wrapped(repr(tuple(p.default for p in model.parameters)), 21, 4),
+        initial_state=_wrapped(repr(model.initial_state()), 16, 4),
+        joint_ranges=_wrapped(repr(tuple(c.range for c in spec.coordinates)), 15, 4),
+        points=_wrapped(repr(tuple(model.points)), 9, 4),
         point_dimension="3" if model.spec.spatial else "2",  # a point's world coordinates
         body=body,
-        mass_matrix=mass_matrix,
-        forcing=forcing,
-        point_outputs="[" + ", ".join(point_outputs) + "]",
-        kinetic_energy=kinetic,
-        potential_energy=potential,
-        muscle_states=repr(tuple(state_names)),
-        muscle_outputs=repr({m.name: m.schema.names for m in muscles}),
+        mass_matrix=_wrapped(mass_matrix, 23, 12),
+        forcing=_wrapped(forcing, 19, 12),
+        point_outputs=_wrapped("[" + ", ".join(point_outputs) + "]", 18, 12),
+        kinetic_energy=_wrapped(kinetic, 26, 12),
+        potential_energy=_wrapped(potential, 28, 12),
+        muscle_states=_wrapped(repr(tuple(state_names)), 16, 4),
+        muscle_outputs=_wrapped(repr({m.name: m.schema.names for m in muscles}), 10, 4),
         muscle_models=_muscle_models(muscles),
-        equilibrium_states=repr(equilibrium_states),
-        state_rates=state_rates,
-        muscle_values=muscle_values,
-        equilibrium=equilibrium,
-        forces_by_source=forces_by_source,
+        equilibrium_states=_wrapped(repr(equilibrium_states), 21, 4),
+        state_rates=_wrapped(state_rates, 23, 12),
+        muscle_values=_wrapped(muscle_values, 19, 12),
+        equilibrium=_wrapped(equilibrium, 23, 12),
+        forces_by_source=_wrapped(forces_by_source, 28, 12),
     )
 
 
