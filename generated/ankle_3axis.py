@@ -13,13 +13,73 @@ import casadi as ca
 NAME = 'ankle_3axis'
 COORDINATES = ('flexion', 'adduction', 'inversion')
 INPUTS = ('flexion.torque', 'adduction.torque', 'inversion.torque')
-PARAMETERS = ('shank.length', 'gravity', 'foot.mass', 'foot.length', 'foot.inertia_xx', 'foot.inertia_yy', 'foot.inertia_zz', 'peroneus_brevis.max_isometric_force', 'peroneus_brevis.optimal_fascicle_length', 'peroneus_brevis.max_fascicle_length', 'peroneus_brevis.c1', 'peroneus_brevis.k1', 'peroneus_brevis.Lr1', 'peroneus_brevis.eta', 'peroneus_brevis.c2', 'peroneus_brevis.k2', 'peroneus_brevis.Lr2', 'peroneus_brevis.cT', 'peroneus_brevis.kT', 'peroneus_brevis.LrT', 'peroneus_brevis.beta', 'peroneus_brevis.omega', 'peroneus_brevis.rho', 'peroneus_brevis.Vmax', 'peroneus_brevis.cV0', 'peroneus_brevis.cV1', 'peroneus_brevis.aV0', 'peroneus_brevis.aV1', 'peroneus_brevis.aV2', 'peroneus_brevis.bV', 'peroneus_brevis.af', 'peroneus_brevis.nf0', 'peroneus_brevis.nf1', 'peroneus_brevis.TL', 'peroneus_brevis.cY', 'peroneus_brevis.VY', 'peroneus_brevis.TY', 'peroneus_brevis.point_0_x', 'peroneus_brevis.point_0_y', 'peroneus_brevis.point_0_z', 'peroneus_brevis.point_1_x', 'peroneus_brevis.point_1_y', 'peroneus_brevis.point_1_z', 'peroneus_brevis.point_2_x', 'peroneus_brevis.point_2_y', 'peroneus_brevis.point_2_z', 'peroneus_brevis.tendon_length', 'peroneus_brevis.activation', 'abductor.max_isometric_force', 'abductor.optimal_fascicle_length', 'abductor.max_fascicle_length', 'abductor.c1', 'abductor.k1', 'abductor.Lr1', 'abductor.eta', 'abductor.c2', 'abductor.k2', 'abductor.Lr2', 'abductor.cT', 'abductor.kT', 'abductor.LrT', 'abductor.beta', 'abductor.omega', 'abductor.rho', 'abductor.Vmax', 'abductor.cV0', 'abductor.cV1', 'abductor.aV0', 'abductor.aV1', 'abductor.aV2', 'abductor.bV', 'abductor.af', 'abductor.nf0', 'abductor.nf1', 'abductor.TL', 'abductor.cY', 'abductor.VY', 'abductor.TY', 'abductor.point_0_x', 'abductor.point_0_y', 'abductor.point_0_z', 'abductor.point_1_x', 'abductor.point_1_y', 'abductor.point_1_z', 'abductor.tendon_length', 'abductor.activation', 'tibialis_anterior.max_isometric_force', 'tibialis_anterior.optimal_fascicle_length', 'tibialis_anterior.max_fascicle_length', 'tibialis_anterior.c1', 'tibialis_anterior.k1', 'tibialis_anterior.Lr1', 'tibialis_anterior.eta', 'tibialis_anterior.c2', 'tibialis_anterior.k2', 'tibialis_anterior.Lr2', 'tibialis_anterior.cT', 'tibialis_anterior.kT', 'tibialis_anterior.LrT', 'tibialis_anterior.beta', 'tibialis_anterior.omega', 'tibialis_anterior.rho', 'tibialis_anterior.Vmax', 'tibialis_anterior.cV0', 'tibialis_anterior.cV1', 'tibialis_anterior.aV0', 'tibialis_anterior.aV1', 'tibialis_anterior.aV2', 'tibialis_anterior.bV', 'tibialis_anterior.af', 'tibialis_anterior.nf0', 'tibialis_anterior.nf1', 'tibialis_anterior.TL', 'tibialis_anterior.cY', 'tibialis_anterior.VY', 'tibialis_anterior.TY', 'tibialis_anterior.point_0_x', 'tibialis_anterior.point_0_y', 'tibialis_anterior.point_0_z', 'tibialis_anterior.point_1_x', 'tibialis_anterior.point_1_y', 'tibialis_anterior.point_2_x', 'tibialis_anterior.point_2_y', 'tibialis_anterior.point_2_z', 'tibialis_anterior.tendon_length', 'tibialis_anterior.activation', 'soleus.max_isometric_force', 'soleus.optimal_fascicle_length', 'soleus.max_fascicle_length', 'soleus.c1', 'soleus.k1', 'soleus.Lr1', 'soleus.eta', 'soleus.c2', 'soleus.k2', 'soleus.Lr2', 'soleus.cT', 'soleus.kT', 'soleus.LrT', 'soleus.beta', 'soleus.omega', 'soleus.rho', 'soleus.Vmax', 'soleus.cV0', 'soleus.cV1', 'soleus.aV0', 'soleus.aV1', 'soleus.aV2', 'soleus.bV', 'soleus.af', 'soleus.nf0', 'soleus.nf1', 'soleus.TL', 'soleus.cY', 'soleus.VY', 'soleus.TY', 'soleus.point_0_x', 'soleus.point_0_y', 'soleus.point_1_x', 'soleus.point_1_y', 'soleus.tendon_length', 'soleus.activation')
-PARAMETER_DEFAULTS = (0.3, 0.0, 0.1, 0.12, 3e-05, 0.00012, 0.00012, 10.0, 0.03, 0.04, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.05, -0.01, 0.02, 0.29, -0.035, 0.03, 0.06, -0.02, 0.03, 0.23, 0.0, 10.0, 0.03, 0.04, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.28, 0.0, 0.06, 0.02, -0.01, 0.04, 0.01, 0.0, 10.0, 0.04, 0.05, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.08, 0.02, 0.005, 0.27, 0.03, 0.05, 0.01, -0.015, 0.2, 0.0, 20.0, 0.04, 0.05, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.06, -0.03, -0.05, -0.01, 0.2, 0.0)
+PARAMETERS = ('shank.length', 'gravity', 'foot.mass', 'foot.length', 'foot.inertia_xx', 'foot.inertia_yy',
+    'foot.inertia_zz', 'peroneus_brevis.max_isometric_force', 'peroneus_brevis.optimal_fascicle_length',
+    'peroneus_brevis.max_fascicle_length', 'peroneus_brevis.c1', 'peroneus_brevis.k1', 'peroneus_brevis.Lr1',
+    'peroneus_brevis.eta', 'peroneus_brevis.c2', 'peroneus_brevis.k2', 'peroneus_brevis.Lr2',
+    'peroneus_brevis.cT', 'peroneus_brevis.kT', 'peroneus_brevis.LrT', 'peroneus_brevis.beta',
+    'peroneus_brevis.omega', 'peroneus_brevis.rho', 'peroneus_brevis.Vmax', 'peroneus_brevis.cV0',
+    'peroneus_brevis.cV1', 'peroneus_brevis.aV0', 'peroneus_brevis.aV1', 'peroneus_brevis.aV2',
+    'peroneus_brevis.bV', 'peroneus_brevis.af', 'peroneus_brevis.nf0', 'peroneus_brevis.nf1',
+    'peroneus_brevis.TL', 'peroneus_brevis.cY', 'peroneus_brevis.VY', 'peroneus_brevis.TY',
+    'peroneus_brevis.point_0_x', 'peroneus_brevis.point_0_y', 'peroneus_brevis.point_0_z',
+    'peroneus_brevis.point_1_x', 'peroneus_brevis.point_1_y', 'peroneus_brevis.point_1_z',
+    'peroneus_brevis.point_2_x', 'peroneus_brevis.point_2_y', 'peroneus_brevis.point_2_z',
+    'peroneus_brevis.tendon_length', 'peroneus_brevis.activation', 'abductor.max_isometric_force',
+    'abductor.optimal_fascicle_length', 'abductor.max_fascicle_length', 'abductor.c1', 'abductor.k1',
+    'abductor.Lr1', 'abductor.eta', 'abductor.c2', 'abductor.k2', 'abductor.Lr2', 'abductor.cT',
+    'abductor.kT', 'abductor.LrT', 'abductor.beta', 'abductor.omega', 'abductor.rho', 'abductor.Vmax',
+    'abductor.cV0', 'abductor.cV1', 'abductor.aV0', 'abductor.aV1', 'abductor.aV2', 'abductor.bV',
+    'abductor.af', 'abductor.nf0', 'abductor.nf1', 'abductor.TL', 'abductor.cY', 'abductor.VY', 'abductor.TY',
+    'abductor.point_0_x', 'abductor.point_0_y', 'abductor.point_0_z', 'abductor.point_1_x',
+    'abductor.point_1_y', 'abductor.point_1_z', 'abductor.tendon_length', 'abductor.activation',
+    'tibialis_anterior.max_isometric_force', 'tibialis_anterior.optimal_fascicle_length',
+    'tibialis_anterior.max_fascicle_length', 'tibialis_anterior.c1', 'tibialis_anterior.k1',
+    'tibialis_anterior.Lr1', 'tibialis_anterior.eta', 'tibialis_anterior.c2', 'tibialis_anterior.k2',
+    'tibialis_anterior.Lr2', 'tibialis_anterior.cT', 'tibialis_anterior.kT', 'tibialis_anterior.LrT',
+    'tibialis_anterior.beta', 'tibialis_anterior.omega', 'tibialis_anterior.rho', 'tibialis_anterior.Vmax',
+    'tibialis_anterior.cV0', 'tibialis_anterior.cV1', 'tibialis_anterior.aV0', 'tibialis_anterior.aV1',
+    'tibialis_anterior.aV2', 'tibialis_anterior.bV', 'tibialis_anterior.af', 'tibialis_anterior.nf0',
+    'tibialis_anterior.nf1', 'tibialis_anterior.TL', 'tibialis_anterior.cY', 'tibialis_anterior.VY',
+    'tibialis_anterior.TY', 'tibialis_anterior.point_0_x', 'tibialis_anterior.point_0_y',
+    'tibialis_anterior.point_0_z', 'tibialis_anterior.point_1_x', 'tibialis_anterior.point_1_y',
+    'tibialis_anterior.point_2_x', 'tibialis_anterior.point_2_y', 'tibialis_anterior.point_2_z',
+    'tibialis_anterior.tendon_length', 'tibialis_anterior.activation', 'soleus.max_isometric_force',
+    'soleus.optimal_fascicle_length', 'soleus.max_fascicle_length', 'soleus.c1', 'soleus.k1', 'soleus.Lr1',
+    'soleus.eta', 'soleus.c2', 'soleus.k2', 'soleus.Lr2', 'soleus.cT', 'soleus.kT', 'soleus.LrT',
+    'soleus.beta', 'soleus.omega', 'soleus.rho', 'soleus.Vmax', 'soleus.cV0', 'soleus.cV1', 'soleus.aV0',
+    'soleus.aV1', 'soleus.aV2', 'soleus.bV', 'soleus.af', 'soleus.nf0', 'soleus.nf1', 'soleus.TL',
+    'soleus.cY', 'soleus.VY', 'soleus.TY', 'soleus.point_0_x', 'soleus.point_0_y', 'soleus.point_1_x',
+    'soleus.point_1_y', 'soleus.tendon_length', 'soleus.activation')
+PARAMETER_DEFAULTS = (0.3, 0.0, 0.1, 0.12, 3e-05, 0.00012, 0.00012, 10.0, 0.03, 0.04, 23.0, 0.046, 1.17, 0.01,
+    -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56,
+    2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.05, -0.01, 0.02, 0.29, -0.035, 0.03, 0.06, -0.02, 0.03, 0.23, 0.0,
+    10.0, 0.03, 0.04, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62,
+    -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.28, 0.0, 0.06, 0.02,
+    -0.01, 0.04, 0.01, 0.0, 10.0, 0.04, 0.05, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047,
+    0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2,
+    0.08, 0.02, 0.005, 0.27, 0.03, 0.05, 0.01, -0.015, 0.2, 0.0, 20.0, 0.04, 0.05, 23.0, 0.046, 1.17, 0.01,
+    -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56,
+    2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.06, -0.03, -0.05, -0.01, 0.2, 0.0)
 INITIAL_STATE = (1.5707963267948966, 0.0, 0.0, 0.0, 0.0, 0.0)
-JOINT_RANGES = ((1.0471975511965976, 2.2689280275926285), (-0.6108652381980153, 0.6108652381980153), (-0.5235987755982988, 0.5235987755982988))
+JOINT_RANGES = ((1.0471975511965976, 2.2689280275926285), (-0.6108652381980153, 0.6108652381980153),
+    (-0.5235987755982988, 0.5235987755982988))
 POINTS = ()
 MUSCLE_STATES = ()
-MUSCLES = {'peroneus_brevis': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.flexion', 'torque.flexion', 'moment_arm.adduction', 'torque.adduction', 'moment_arm.inversion', 'torque.inversion'), 'abductor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.flexion', 'torque.flexion', 'moment_arm.adduction', 'torque.adduction', 'moment_arm.inversion', 'torque.inversion'), 'tibialis_anterior': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.flexion', 'torque.flexion', 'moment_arm.adduction', 'torque.adduction', 'moment_arm.inversion', 'torque.inversion'), 'soleus': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.flexion', 'torque.flexion', 'moment_arm.adduction', 'torque.adduction', 'moment_arm.inversion', 'torque.inversion')}
+MUSCLES = {'peroneus_brevis': ('activation', 'force_length', 'force_velocity', 'passive_stretch',
+    'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length',
+    'fascicle_velocity', 'force', 'moment_arm.flexion', 'torque.flexion', 'moment_arm.adduction',
+    'torque.adduction', 'moment_arm.inversion', 'torque.inversion'), 'abductor': ('activation',
+    'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force',
+    'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.flexion',
+    'torque.flexion', 'moment_arm.adduction', 'torque.adduction', 'moment_arm.inversion', 'torque.inversion'),
+    'tibialis_anterior': ('activation', 'force_length', 'force_velocity', 'passive_stretch',
+    'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length',
+    'fascicle_velocity', 'force', 'moment_arm.flexion', 'torque.flexion', 'moment_arm.adduction',
+    'torque.adduction', 'moment_arm.inversion', 'torque.inversion'), 'soleus': ('activation', 'force_length',
+    'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length',
+    'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.flexion', 'torque.flexion',
+    'moment_arm.adduction', 'torque.adduction', 'moment_arm.inversion', 'torque.inversion')}
 #: Indices in x of the fascicle lengths of compliant-tendon muscles (solved for equilibrium).
 EQUILIBRIUM_STATES = ()
 
@@ -28,9 +88,173 @@ def expressions(q, u, z, r, p):
     """The derived expressions (SymPy common-subexpression output) for CasADi arguments.
 
     Returns the mass matrix M (nested lists), the forcing f (M u' = f), each named point's
-    position, velocity and 2 x n Jacobian, the kinetic and potential energies, the muscle
-    states' rates, each muscle's outputs and the tendon-equilibrium residuals (N).
+    position, velocity and 3 x n Jacobian, the kinetic and potential energies, the muscle
+    states' rates, each muscle's outputs, the tendon-equilibrium residuals (N) and the forcing
+    by source (N m per coordinate: gravity, velocity products, joint limits, inputs, and per
+    muscle its r F; they sum to f).
     """
+    # p[0]: shank.length
+    # p[1]: gravity
+    # p[2]: foot.mass
+    # p[3]: foot.length
+    # p[4]: foot.inertia_xx
+    # p[5]: foot.inertia_yy
+    # p[6]: foot.inertia_zz
+    # p[7]: peroneus_brevis.max_isometric_force
+    # p[8]: peroneus_brevis.optimal_fascicle_length
+    # p[9]: peroneus_brevis.max_fascicle_length
+    # p[10]: peroneus_brevis.c1
+    # p[11]: peroneus_brevis.k1
+    # p[12]: peroneus_brevis.Lr1
+    # p[13]: peroneus_brevis.eta
+    # p[14]: peroneus_brevis.c2
+    # p[15]: peroneus_brevis.k2
+    # p[16]: peroneus_brevis.Lr2
+    # p[17]: peroneus_brevis.cT
+    # p[18]: peroneus_brevis.kT
+    # p[19]: peroneus_brevis.LrT
+    # p[20]: peroneus_brevis.beta
+    # p[21]: peroneus_brevis.omega
+    # p[22]: peroneus_brevis.rho
+    # p[23]: peroneus_brevis.Vmax
+    # p[24]: peroneus_brevis.cV0
+    # p[25]: peroneus_brevis.cV1
+    # p[26]: peroneus_brevis.aV0
+    # p[27]: peroneus_brevis.aV1
+    # p[28]: peroneus_brevis.aV2
+    # p[29]: peroneus_brevis.bV
+    # p[30]: peroneus_brevis.af
+    # p[31]: peroneus_brevis.nf0
+    # p[32]: peroneus_brevis.nf1
+    # p[33]: peroneus_brevis.TL
+    # p[34]: peroneus_brevis.cY
+    # p[35]: peroneus_brevis.VY
+    # p[36]: peroneus_brevis.TY
+    # p[37]: peroneus_brevis.point_0_x
+    # p[38]: peroneus_brevis.point_0_y
+    # p[39]: peroneus_brevis.point_0_z
+    # p[40]: peroneus_brevis.point_1_x
+    # p[41]: peroneus_brevis.point_1_y
+    # p[42]: peroneus_brevis.point_1_z
+    # p[43]: peroneus_brevis.point_2_x
+    # p[44]: peroneus_brevis.point_2_y
+    # p[45]: peroneus_brevis.point_2_z
+    # p[46]: peroneus_brevis.tendon_length
+    # p[47]: peroneus_brevis.activation
+    # p[48]: abductor.max_isometric_force
+    # p[49]: abductor.optimal_fascicle_length
+    # p[50]: abductor.max_fascicle_length
+    # p[51]: abductor.c1
+    # p[52]: abductor.k1
+    # p[53]: abductor.Lr1
+    # p[54]: abductor.eta
+    # p[55]: abductor.c2
+    # p[56]: abductor.k2
+    # p[57]: abductor.Lr2
+    # p[58]: abductor.cT
+    # p[59]: abductor.kT
+    # p[60]: abductor.LrT
+    # p[61]: abductor.beta
+    # p[62]: abductor.omega
+    # p[63]: abductor.rho
+    # p[64]: abductor.Vmax
+    # p[65]: abductor.cV0
+    # p[66]: abductor.cV1
+    # p[67]: abductor.aV0
+    # p[68]: abductor.aV1
+    # p[69]: abductor.aV2
+    # p[70]: abductor.bV
+    # p[71]: abductor.af
+    # p[72]: abductor.nf0
+    # p[73]: abductor.nf1
+    # p[74]: abductor.TL
+    # p[75]: abductor.cY
+    # p[76]: abductor.VY
+    # p[77]: abductor.TY
+    # p[78]: abductor.point_0_x
+    # p[79]: abductor.point_0_y
+    # p[80]: abductor.point_0_z
+    # p[81]: abductor.point_1_x
+    # p[82]: abductor.point_1_y
+    # p[83]: abductor.point_1_z
+    # p[84]: abductor.tendon_length
+    # p[85]: abductor.activation
+    # p[86]: tibialis_anterior.max_isometric_force
+    # p[87]: tibialis_anterior.optimal_fascicle_length
+    # p[88]: tibialis_anterior.max_fascicle_length
+    # p[89]: tibialis_anterior.c1
+    # p[90]: tibialis_anterior.k1
+    # p[91]: tibialis_anterior.Lr1
+    # p[92]: tibialis_anterior.eta
+    # p[93]: tibialis_anterior.c2
+    # p[94]: tibialis_anterior.k2
+    # p[95]: tibialis_anterior.Lr2
+    # p[96]: tibialis_anterior.cT
+    # p[97]: tibialis_anterior.kT
+    # p[98]: tibialis_anterior.LrT
+    # p[99]: tibialis_anterior.beta
+    # p[100]: tibialis_anterior.omega
+    # p[101]: tibialis_anterior.rho
+    # p[102]: tibialis_anterior.Vmax
+    # p[103]: tibialis_anterior.cV0
+    # p[104]: tibialis_anterior.cV1
+    # p[105]: tibialis_anterior.aV0
+    # p[106]: tibialis_anterior.aV1
+    # p[107]: tibialis_anterior.aV2
+    # p[108]: tibialis_anterior.bV
+    # p[109]: tibialis_anterior.af
+    # p[110]: tibialis_anterior.nf0
+    # p[111]: tibialis_anterior.nf1
+    # p[112]: tibialis_anterior.TL
+    # p[113]: tibialis_anterior.cY
+    # p[114]: tibialis_anterior.VY
+    # p[115]: tibialis_anterior.TY
+    # p[116]: tibialis_anterior.point_0_x
+    # p[117]: tibialis_anterior.point_0_y
+    # p[118]: tibialis_anterior.point_0_z
+    # p[119]: tibialis_anterior.point_1_x
+    # p[120]: tibialis_anterior.point_1_y
+    # p[121]: tibialis_anterior.point_2_x
+    # p[122]: tibialis_anterior.point_2_y
+    # p[123]: tibialis_anterior.point_2_z
+    # p[124]: tibialis_anterior.tendon_length
+    # p[125]: tibialis_anterior.activation
+    # p[126]: soleus.max_isometric_force
+    # p[127]: soleus.optimal_fascicle_length
+    # p[128]: soleus.max_fascicle_length
+    # p[129]: soleus.c1
+    # p[130]: soleus.k1
+    # p[131]: soleus.Lr1
+    # p[132]: soleus.eta
+    # p[133]: soleus.c2
+    # p[134]: soleus.k2
+    # p[135]: soleus.Lr2
+    # p[136]: soleus.cT
+    # p[137]: soleus.kT
+    # p[138]: soleus.LrT
+    # p[139]: soleus.beta
+    # p[140]: soleus.omega
+    # p[141]: soleus.rho
+    # p[142]: soleus.Vmax
+    # p[143]: soleus.cV0
+    # p[144]: soleus.cV1
+    # p[145]: soleus.aV0
+    # p[146]: soleus.aV1
+    # p[147]: soleus.aV2
+    # p[148]: soleus.bV
+    # p[149]: soleus.af
+    # p[150]: soleus.nf0
+    # p[151]: soleus.nf1
+    # p[152]: soleus.TL
+    # p[153]: soleus.cY
+    # p[154]: soleus.VY
+    # p[155]: soleus.TY
+    # p[156]: soleus.point_0_x
+    # p[157]: soleus.point_0_y
+    # p[158]: soleus.point_1_x
+    # p[159]: soleus.point_1_y
+    # p[160]: soleus.tendon_length
+    # p[161]: soleus.activation
     x0 = 1/p[8]
     x1 = -p[46]
     x2 = -p[40]
@@ -72,7 +296,10 @@ def expressions(q, u, z, r, p):
     x38 = ca.fmin(0, p[14]*(ca.exp(p[15]*(-p[16] + x0*x37)) - 1))
     x39 = p[45]*x32
     x40 = p[44]*x30
-    x41 = ca.fabs(((x0*(x1 + ca.sqrt(x12**2 + x27 + (p[0] + x2 + x29 + x39 + x40)**2) + ca.sqrt(x3 + x5**2 + x6**2)))**p[20] - 1)/p[21])
+    x41 = (
+        ca.fabs(((x0*(x1 + ca.sqrt(x12**2 + x27 + (p[0] + x2 + x29 + x39 + x40)**2) + ca.sqrt(x3 + x5**2 +
+        x6**2)))**p[20] - 1)/p[21])
+    )
     x42 = ca.exp(-ca.if_else((x41 == 0), 0, x41**p[22]))
     x43 = 1/x35
     x44 = (1/2)*x26
@@ -85,7 +312,10 @@ def expressions(q, u, z, r, p):
     x51 = (1/2)*x13
     x52 = x10*x47
     x53 = x10*x49
-    x54 = x43*(x44*(-2*x14*x8 + x19*x52 + x23*x53) + x45*(2*p[43]*x17*x7 - x18*x53 - x22*x52) + x51*(-2*x15 - x47*x48 - x49*x50))
+    x54 = (
+        x43*(x44*(-2*x14*x8 + x19*x52 + x23*x53) + x45*(2*p[43]*x17*x7 - x18*x53 - x22*x52) + x51*(-2*x15 -
+        x47*x48 - x49*x50))
+    )
     x55 = x10*x11
     x56 = x10*x9
     x57 = -x20
@@ -93,7 +323,10 @@ def expressions(q, u, z, r, p):
     x59 = u[1]*x54 + u[0]*x46 + u[2]*x58
     x60 = x0*x59
     x61 = x0*x37
-    x62 = ca.if_else((x60 <= 0), (p[23] - x60)/(p[23] + x60*(p[24] + p[25]*x61)), (p[29] - x60*(p[26] + p[27]*x61 + p[28]*x37**2/p[8]**2))/(p[29] + x60))
+    x62 = (
+        ca.if_else((x60 <= 0), (p[23] - x60)/(p[23] + x60*(p[24] + p[25]*x61)), (p[29] - x60*(p[26] +
+        p[27]*x61 + p[28]*x37**2/p[8]**2))/(p[29] + x60))
+    )
     x63 = p[10]*p[11]*ca.log(ca.exp((-p[12] + x37/p[9])/p[11]) + 1) + p[13]*x60
     x64 = p[7]*ca.fmax(0, p[47]*(x38 + x42*x62) + x63)
     x65 = 1/p[49]
@@ -113,7 +346,10 @@ def expressions(q, u, z, r, p):
     x79 = ca.fmin(0, p[55]*(ca.exp(p[56]*(-p[57] + x65*x78)) - 1))
     x80 = p[83]*x32
     x81 = p[82]*x30
-    x82 = ca.fabs(((-x65*(p[84] - ca.sqrt(x67**2 + x74 + (-p[78] + p[0] + x75 + x80 + x81)**2)))**p[61] - 1)/p[62])
+    x82 = (
+        ca.fabs(((-x65*(p[84] - ca.sqrt(x67**2 + x74 + (-p[78] + p[0] + x75 + x80 + x81)**2)))**p[61] -
+        1)/p[62])
+    )
     x83 = ca.exp(-ca.if_else((x82 == 0), 0, x82**p[63]))
     x84 = 1/x77
     x85 = (1/2)*x73
@@ -124,12 +360,18 @@ def expressions(q, u, z, r, p):
     x90 = (1/2)*x68
     x91 = x10*x88
     x92 = x10*x89
-    x93 = x84*(x85*(-2*x14*x66 + x19*x91 + x23*x92) + x86*(2*p[81]*x17*x7 - x18*x92 - x22*x91) + x90*(-x48*x88 - x50*x89 - 2*x69))
+    x93 = (
+        x84*(x85*(-2*x14*x66 + x19*x91 + x23*x92) + x86*(2*p[81]*x17*x7 - x18*x92 - x22*x91) + x90*(-x48*x88 -
+        x50*x89 - 2*x69))
+    )
     x94 = x84*(x85*(x24*x88 + x57*x89) + x86*(x30*x89 + x33*x88) + x90*(x55*x88 - x56*x89))
     x95 = u[1]*x93 + u[0]*x87 + u[2]*x94
     x96 = x65*x95
     x97 = x65*x78
-    x98 = ca.if_else((x96 <= 0), (p[64] - x96)/(p[64] + x96*(p[65] + p[66]*x97)), (p[70] - x96*(p[67] + p[68]*x97 + p[69]*x78**2/p[49]**2))/(p[70] + x96))
+    x98 = (
+        ca.if_else((x96 <= 0), (p[64] - x96)/(p[64] + x96*(p[65] + p[66]*x97)), (p[70] - x96*(p[67] +
+        p[68]*x97 + p[69]*x78**2/p[49]**2))/(p[70] + x96))
+    )
     x99 = p[51]*p[52]*ca.log(ca.exp((-p[53] + x78/p[50])/p[52]) + 1) + p[54]*x96
     x100 = p[48]*ca.fmax(0, p[85]*(x79 + x83*x98) + x99)
     x101 = 1/p[87]
@@ -154,7 +396,10 @@ def expressions(q, u, z, r, p):
     x120 = ca.fmin(0, p[93]*(ca.exp(p[94]*(-p[95] + x101*x119)) - 1))
     x121 = p[123]*x32
     x122 = p[122]*x30
-    x123 = ca.fabs(((x101*(x102 + ca.sqrt(x104**2 + x106) + ca.sqrt(x116 + (p[0] + x105 + x108 + x121 + x122)**2)))**p[99] - 1)/p[100])
+    x123 = (
+        ca.fabs(((x101*(x102 + ca.sqrt(x104**2 + x106) + ca.sqrt(x116 + (p[0] + x105 + x108 + x121 +
+        x122)**2)))**p[99] - 1)/p[100])
+    )
     x124 = ca.exp(-ca.if_else((x123 == 0), 0, x123**p[101]))
     x125 = 1/x117
     x126 = (1/2)*x115
@@ -165,12 +410,18 @@ def expressions(q, u, z, r, p):
     x131 = (1/2)*x111
     x132 = x10*x129
     x133 = x10*x130
-    x134 = x125*(x126*(-2*x110*x14 + x132*x19 + x133*x23) + x127*(2*p[121]*x17*x7 - x132*x22 - x133*x18) + x131*(-2*x107 - x129*x48 - x130*x50))
+    x134 = (
+        x125*(x126*(-2*x110*x14 + x132*x19 + x133*x23) + x127*(2*p[121]*x17*x7 - x132*x22 - x133*x18) +
+        x131*(-2*x107 - x129*x48 - x130*x50))
+    )
     x135 = x125*(x126*(x129*x24 + x130*x57) + x127*(x129*x33 + x130*x30) + x131*(x129*x55 - x130*x56))
     x136 = u[1]*x134 + u[0]*x128 + u[2]*x135
     x137 = x101*x136
     x138 = x101*x119
-    x139 = ca.if_else((x137 <= 0), (p[102] - x137)/(p[102] + x137*(p[103] + p[104]*x138)), (p[108] - x137*(p[105] + p[106]*x138 + p[107]*x119**2/p[87]**2))/(p[108] + x137))
+    x139 = (
+        ca.if_else((x137 <= 0), (p[102] - x137)/(p[102] + x137*(p[103] + p[104]*x138)), (p[108] - x137*(p[105]
+        + p[106]*x138 + p[107]*x119**2/p[87]**2))/(p[108] + x137))
+    )
     x140 = p[89]*p[90]*ca.log(ca.exp((-p[91] + x119/p[88])/p[90]) + 1) + p[92]*x137
     x141 = p[86]*ca.fmax(0, p[125]*(x120 + x124*x139) + x140)
     x142 = 1/p[127]
@@ -197,11 +448,17 @@ def expressions(q, u, z, r, p):
     x163 = (1/2)*x153
     x164 = x159*(x162*(2*x151 + x161*x30) + x163*(2*x147 + 2*x148))
     x165 = 2*x143
-    x166 = x159*((1/2)*x145*(-2*x146 - x161*x48) + x162*(2*p[159]*x10*x14*x9 - x14*x165) + x163*(-x10*x161*x22 + x165*x17))
+    x166 = (
+        x159*((1/2)*x145*(-2*x146 - x161*x48) + x162*(2*p[159]*x10*x14*x9 - x14*x165) + x163*(-x10*x161*x22 +
+        x165*x17))
+    )
     x167 = u[1]*x166 + u[0]*x164 + u[2]*x160
     x168 = x142*x167
     x169 = x142*x155
-    x170 = ca.if_else((x168 <= 0), (p[142] - x168)/(p[142] + x168*(p[143] + p[144]*x169)), (p[148] - x168*(p[145] + p[146]*x169 + p[147]*x155**2/p[127]**2))/(p[148] + x168))
+    x170 = (
+        ca.if_else((x168 <= 0), (p[142] - x168)/(p[142] + x168*(p[143] + p[144]*x169)), (p[148] - x168*(p[145]
+        + p[146]*x169 + p[147]*x155**2/p[127]**2))/(p[148] + x168))
+    )
     x171 = p[129]*p[130]*ca.log(ca.exp((-p[131] + x155/p[128])/p[130]) + 1) + p[132]*x168
     x172 = p[126]*ca.fmax(0, p[161]*(x156 + x158*x170) + x171)
     x173 = x9**2
@@ -212,44 +469,88 @@ def expressions(q, u, z, r, p):
     x178 = (1/4)*p[3]**2
     x179 = p[5]*x11
     x180 = p[4]*x7
-    x181 = (1/2)*p[3]
-    x182 = p[2]*p[1]
-    x183 = x181*x182
-    x184 = x183*x31
-    x185 = u[1]*x9
-    x186 = u[0]*x10*x11 - x185
-    x187 = u[0]*x7
-    x188 = u[2] - x187
-    x189 = x186*x188
-    x190 = u[0]*u[2]*x10*x11 - u[2]*x185 - x185*x187
-    x191 = x181*x189 - x181*x190
-    x192 = u[1]*x11
-    x193 = u[0]*x56
-    x194 = x192 + x193
-    x195 = x188*x194
-    x196 = -u[2]*x192 - u[2]*x193 - x187*x192
-    x197 = p[2]*x181
-    x198 = x197*(x181*x195 + x181*x196)
-    x199 = p[4]*u[1]*u[0]*x10
-    x200 = x186*x194
-    x201 = p[5]*x200
-    x202 = p[6]*x200
-    x203 = -p[4]*x195 + p[5]*x195 + p[6]*x196
-    x204 = p[4]*x189 + p[5]*x190 - p[6]*x189
-    x205 = p[6]*x186
-    muscle_force_0 = x64
-    muscle_force_1 = x100
-    muscle_force_2 = x141
     muscle_force_3 = x172
+    x181 = muscle_force_3*x164
+    muscle_force_2 = x141
+    x182 = muscle_force_2*x128
+    muscle_force_1 = x100
+    x183 = muscle_force_1*x87
+    muscle_force_0 = x64
+    x184 = muscle_force_0*x46
+    x185 = (1/2)*p[3]
+    x186 = p[2]*p[1]
+    x187 = x185*x186
+    x188 = x187*x31
+    x189 = -1/2*p[3]*p[2]*p[1]*x10*x33*x9 + x188*x55
+    x190 = u[1]*x9
+    x191 = u[0]*x10*x11 - x190
+    x192 = u[0]*x7
+    x193 = u[2] - x192
+    x194 = x191*x193
+    x195 = u[0]*u[2]*x10*x11 - u[2]*x190 - x190*x192
+    x196 = x185*x194 - x185*x195
+    x197 = u[1]*x11
+    x198 = u[0]*x56
+    x199 = x197 + x198
+    x200 = x193*x199
+    x201 = -u[2]*x197 - u[2]*x198 - x192*x197
+    x202 = p[2]*x185
+    x203 = x202*(x185*x200 + x185*x201)
+    x204 = p[4]*u[1]*u[0]*x10
+    x205 = x191*x199
+    x206 = p[5]*x205
+    x207 = p[6]*x205
+    x208 = x204 + x206 - x207
+    x209 = -p[4]*x200 + p[5]*x200 + p[6]*x201
+    x210 = p[4]*x194 + p[5]*x195 - p[6]*x194
+    x211 = -1/2*p[3]*p[2]*x10*x196*x9 + x203*x55 + x208*x7 + x209*x55 + x210*x56
+    x212 = -muscle_force_3*x166
+    x213 = -muscle_force_2*x134
+    x214 = -muscle_force_1*x93
+    x215 = -muscle_force_0*x54
+    x216 = x11*x187*x33 + x188*x9
+    x217 = x11*x196*x202 - x11*x210 + x203*x9 + x209*x9
+    x218 = muscle_force_3*x160
+    x219 = muscle_force_2*x135
+    x220 = muscle_force_1*x94
+    x221 = muscle_force_0*x58
+    x222 = p[6]*x191
     return {
-        "mass_matrix": [[p[4]*x7**2 + p[5]*x175 + p[6]*x177 + p[2]*(x175*x178 + x177*x178), -p[6]*x11*x56 + x179*x56, -x180], [-p[6]*x11*x56 + x179*x56, p[5]*x176 + p[6]*x173 + p[2]*(x173*x178 + x176*x178), 0], [-x180, 0, p[4]]],
-        "forcing": [-muscle_force_1*x87 + r[0] + (1/2)*p[3]*p[2]*p[1]*x10*x33*x9 + (1/2)*p[3]*p[2]*x10*x191*x9 - muscle_force_0*x46 - muscle_force_3*x164 - muscle_force_2*x128 - x184*x55 - x198*x55 - x203*x55 - x204*x56 + x7*(-x199 - x201 + x202), -muscle_force_1*x93 + r[1] - muscle_force_0*x54 - muscle_force_3*x166 - muscle_force_2*x134 + x11*x183*x33 + x11*x191*x197 - x11*x204 + x184*x9 + x198*x9 + x203*x9, -muscle_force_1*x94 + r[2] - muscle_force_0*x58 - muscle_force_3*x160 - muscle_force_2*x135 + x199 + x201 - x202],
+        "mass_matrix": [[p[4]*x7**2 + p[5]*x175 + p[6]*x177 + p[2]*(x175*x178 + x177*x178), -p[6]*x11*x56 +
+            x179*x56, -x180], [-p[6]*x11*x56 + x179*x56, p[5]*x176 + p[6]*x173 + p[2]*(x173*x178 + x176*x178),
+            0], [-x180, 0, p[4]]],
+        "forcing": [r[0] - x181 - x182 - x183 - x184 - x189 - x211, r[1] + x212 + x213 + x214 + x215 + x216 +
+            x217, r[2] + x204 + x206 - x207 - x218 - x219 - x220 - x221],
         "points": [],
-        "kinetic_energy": (1/2)*p[4]*u[2]*x188 + (1/2)*p[2]*(x178*x186**2 + x178*x194**2) + (1/2)*u[1]*(x179*x194 - x205*x9) + (1/2)*u[0]*(p[5]*x194*x56 - x180*x188 + x205*x55),
-        "potential_energy": x182*(-p[0] - x10*x17*x181),
+        "kinetic_energy": (1/2)*p[4]*u[2]*x193 + (1/2)*p[2]*(x178*x191**2 + x178*x199**2) +
+            (1/2)*u[1]*(x179*x199 - x222*x9) + (1/2)*u[0]*(p[5]*x199*x56 - x180*x193 + x222*x55),
+        "potential_energy": x186*(-p[0] - x10*x17*x185),
         "state_rates": [],
-        "muscles": {'peroneus_brevis': {'activation': p[47], 'force_length': x42, 'force_velocity': x62, 'passive_stretch': p[7]*x63, 'thick_filament_compression': p[47]*p[7]*x38, 'contractile_force': x64, 'path_length': x36, 'path_velocity': x59, 'fascicle_length': x37, 'fascicle_velocity': x59, 'force': x64, 'moment_arm.flexion': -x46, 'torque.flexion': -x46*x64, 'moment_arm.adduction': -x54, 'torque.adduction': -x54*x64, 'moment_arm.inversion': -x58, 'torque.inversion': -x58*x64}, 'abductor': {'activation': p[85], 'force_length': x83, 'force_velocity': x98, 'passive_stretch': p[48]*x99, 'thick_filament_compression': p[85]*p[48]*x79, 'contractile_force': x100, 'path_length': x77, 'path_velocity': x95, 'fascicle_length': x78, 'fascicle_velocity': x95, 'force': x100, 'moment_arm.flexion': -x87, 'torque.flexion': -x100*x87, 'moment_arm.adduction': -x93, 'torque.adduction': -x100*x93, 'moment_arm.inversion': -x94, 'torque.inversion': -x100*x94}, 'tibialis_anterior': {'activation': p[125], 'force_length': x124, 'force_velocity': x139, 'passive_stretch': p[86]*x140, 'thick_filament_compression': p[125]*p[86]*x120, 'contractile_force': x141, 'path_length': x118, 'path_velocity': x136, 'fascicle_length': x119, 'fascicle_velocity': x136, 'force': x141, 'moment_arm.flexion': -x128, 'torque.flexion': -x128*x141, 'moment_arm.adduction': -x134, 'torque.adduction': -x134*x141, 'moment_arm.inversion': -x135, 'torque.inversion': -x135*x141}, 'soleus': {'activation': p[161], 'force_length': x158, 'force_velocity': x170, 'passive_stretch': p[126]*x171, 'thick_filament_compression': p[161]*p[126]*x156, 'contractile_force': x172, 'path_length': x154, 'path_velocity': x167, 'fascicle_length': x155, 'fascicle_velocity': x167, 'force': x172, 'moment_arm.flexion': -x164, 'torque.flexion': -x164*x172, 'moment_arm.adduction': -x166, 'torque.adduction': -x166*x172, 'moment_arm.inversion': -x160, 'torque.inversion': -x160*x172}},
+        "muscles": {'peroneus_brevis': {'activation': p[47], 'force_length': x42, 'force_velocity': x62,
+            'passive_stretch': p[7]*x63, 'thick_filament_compression': p[47]*p[7]*x38, 'contractile_force':
+            x64, 'path_length': x36, 'path_velocity': x59, 'fascicle_length': x37, 'fascicle_velocity': x59,
+            'force': x64, 'moment_arm.flexion': -x46, 'torque.flexion': -x46*x64, 'moment_arm.adduction':
+            -x54, 'torque.adduction': -x54*x64, 'moment_arm.inversion': -x58, 'torque.inversion': -x58*x64},
+            'abductor': {'activation': p[85], 'force_length': x83, 'force_velocity': x98, 'passive_stretch':
+            p[48]*x99, 'thick_filament_compression': p[85]*p[48]*x79, 'contractile_force': x100,
+            'path_length': x77, 'path_velocity': x95, 'fascicle_length': x78, 'fascicle_velocity': x95,
+            'force': x100, 'moment_arm.flexion': -x87, 'torque.flexion': -x100*x87, 'moment_arm.adduction':
+            -x93, 'torque.adduction': -x100*x93, 'moment_arm.inversion': -x94, 'torque.inversion': -x100*x94},
+            'tibialis_anterior': {'activation': p[125], 'force_length': x124, 'force_velocity': x139,
+            'passive_stretch': p[86]*x140, 'thick_filament_compression': p[125]*p[86]*x120,
+            'contractile_force': x141, 'path_length': x118, 'path_velocity': x136, 'fascicle_length': x119,
+            'fascicle_velocity': x136, 'force': x141, 'moment_arm.flexion': -x128, 'torque.flexion':
+            -x128*x141, 'moment_arm.adduction': -x134, 'torque.adduction': -x134*x141, 'moment_arm.inversion':
+            -x135, 'torque.inversion': -x135*x141}, 'soleus': {'activation': p[161], 'force_length': x158,
+            'force_velocity': x170, 'passive_stretch': p[126]*x171, 'thick_filament_compression':
+            p[161]*p[126]*x156, 'contractile_force': x172, 'path_length': x154, 'path_velocity': x167,
+            'fascicle_length': x155, 'fascicle_velocity': x167, 'force': x172, 'moment_arm.flexion': -x164,
+            'torque.flexion': -x164*x172, 'moment_arm.adduction': -x166, 'torque.adduction': -x166*x172,
+            'moment_arm.inversion': -x160, 'torque.inversion': -x160*x172}},
         "equilibrium": [],
+        "forces_by_source": {'gravity': [-x189, x216, 0], 'velocity_products': [-x211, x217, x208],
+            'joint_limits': [0, 0, 0], 'inputs': [r[0], r[1], r[2]], 'muscles': [[-x184, x215, -x221], [-x183,
+            x214, -x220], [-x182, x213, -x219], [-x181, x212, -x218]]},
     }
 
 
@@ -313,6 +614,19 @@ def build_functions(parameter_values=None):
             f"muscle_{name}", [x, r], ["x", "r"], list(outputs.values()),
             [key.replace(".", "_") for key in outputs],
         )
+    sources = out["forces_by_source"]
+
+    def column(values):
+        return ca.vertcat(*values) if n else ca.SX(0, 1)
+
+    muscle_forces = (ca.horzcat(*[column(c) for c in sources["muscles"]]) if sources["muscles"]
+                     else ca.SX(n, 0))
+    functions["generalized_forces"] = function(
+        "generalized_forces", [x, r], ["x", "r"],
+        [column(sources["gravity"]), column(sources["velocity_products"]), muscle_forces,
+         column(sources["joint_limits"]), column(sources["inputs"])],
+        ["gravity", "velocity_products", "muscles", "joint_limits", "inputs"],
+    )
     if EQUILIBRIUM_STATES:
         functions["tendon_equilibrium"] = function(
             "tendon_equilibrium", [x, r], ["x", "r"], [ca.vertcat(*out["equilibrium"])], ["residual"]

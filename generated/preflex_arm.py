@@ -13,13 +13,99 @@ import casadi as ca
 NAME = 'preflex_arm'
 COORDINATES = ('shoulder', 'elbow')
 INPUTS = ('shoulder.torque', 'elbow.torque', 'recoil.x', 'recoil.y')
-PARAMETERS = ('base.length', 'upper_arm.length', 'upper_arm.mass', 'upper_arm.width', 'forearm.mass', 'forearm.length', 'forearm.width', 'gun.mass', 'gravity', 'shoulder_flexor.max_isometric_force', 'shoulder_flexor.optimal_fascicle_length', 'shoulder_flexor.max_fascicle_length', 'shoulder_flexor.c1', 'shoulder_flexor.k1', 'shoulder_flexor.Lr1', 'shoulder_flexor.eta', 'shoulder_flexor.c2', 'shoulder_flexor.k2', 'shoulder_flexor.Lr2', 'shoulder_flexor.cT', 'shoulder_flexor.kT', 'shoulder_flexor.LrT', 'shoulder_flexor.beta', 'shoulder_flexor.omega', 'shoulder_flexor.rho', 'shoulder_flexor.Vmax', 'shoulder_flexor.cV0', 'shoulder_flexor.cV1', 'shoulder_flexor.aV0', 'shoulder_flexor.aV1', 'shoulder_flexor.aV2', 'shoulder_flexor.bV', 'shoulder_flexor.af', 'shoulder_flexor.nf0', 'shoulder_flexor.nf1', 'shoulder_flexor.TL', 'shoulder_flexor.cY', 'shoulder_flexor.VY', 'shoulder_flexor.TY', 'shoulder_flexor.path_length', 'shoulder_flexor.shoulder.moment_arm', 'shoulder_flexor.activation', 'shoulder_extensor.max_isometric_force', 'shoulder_extensor.optimal_fascicle_length', 'shoulder_extensor.max_fascicle_length', 'shoulder_extensor.c1', 'shoulder_extensor.k1', 'shoulder_extensor.Lr1', 'shoulder_extensor.eta', 'shoulder_extensor.c2', 'shoulder_extensor.k2', 'shoulder_extensor.Lr2', 'shoulder_extensor.cT', 'shoulder_extensor.kT', 'shoulder_extensor.LrT', 'shoulder_extensor.beta', 'shoulder_extensor.omega', 'shoulder_extensor.rho', 'shoulder_extensor.Vmax', 'shoulder_extensor.cV0', 'shoulder_extensor.cV1', 'shoulder_extensor.aV0', 'shoulder_extensor.aV1', 'shoulder_extensor.aV2', 'shoulder_extensor.bV', 'shoulder_extensor.af', 'shoulder_extensor.nf0', 'shoulder_extensor.nf1', 'shoulder_extensor.TL', 'shoulder_extensor.cY', 'shoulder_extensor.VY', 'shoulder_extensor.TY', 'shoulder_extensor.path_length', 'shoulder_extensor.shoulder.moment_arm', 'shoulder_extensor.activation', 'elbow_flexor.max_isometric_force', 'elbow_flexor.optimal_fascicle_length', 'elbow_flexor.max_fascicle_length', 'elbow_flexor.c1', 'elbow_flexor.k1', 'elbow_flexor.Lr1', 'elbow_flexor.eta', 'elbow_flexor.c2', 'elbow_flexor.k2', 'elbow_flexor.Lr2', 'elbow_flexor.cT', 'elbow_flexor.kT', 'elbow_flexor.LrT', 'elbow_flexor.beta', 'elbow_flexor.omega', 'elbow_flexor.rho', 'elbow_flexor.Vmax', 'elbow_flexor.cV0', 'elbow_flexor.cV1', 'elbow_flexor.aV0', 'elbow_flexor.aV1', 'elbow_flexor.aV2', 'elbow_flexor.bV', 'elbow_flexor.af', 'elbow_flexor.nf0', 'elbow_flexor.nf1', 'elbow_flexor.TL', 'elbow_flexor.cY', 'elbow_flexor.VY', 'elbow_flexor.TY', 'elbow_flexor.path_length', 'elbow_flexor.elbow.moment_arm', 'elbow_flexor.activation', 'elbow_extensor.max_isometric_force', 'elbow_extensor.optimal_fascicle_length', 'elbow_extensor.max_fascicle_length', 'elbow_extensor.c1', 'elbow_extensor.k1', 'elbow_extensor.Lr1', 'elbow_extensor.eta', 'elbow_extensor.c2', 'elbow_extensor.k2', 'elbow_extensor.Lr2', 'elbow_extensor.cT', 'elbow_extensor.kT', 'elbow_extensor.LrT', 'elbow_extensor.beta', 'elbow_extensor.omega', 'elbow_extensor.rho', 'elbow_extensor.Vmax', 'elbow_extensor.cV0', 'elbow_extensor.cV1', 'elbow_extensor.aV0', 'elbow_extensor.aV1', 'elbow_extensor.aV2', 'elbow_extensor.bV', 'elbow_extensor.af', 'elbow_extensor.nf0', 'elbow_extensor.nf1', 'elbow_extensor.TL', 'elbow_extensor.cY', 'elbow_extensor.VY', 'elbow_extensor.TY', 'elbow_extensor.path_length', 'elbow_extensor.elbow.moment_arm', 'elbow_extensor.activation', 'biarticular_flexor.max_isometric_force', 'biarticular_flexor.optimal_fascicle_length', 'biarticular_flexor.max_fascicle_length', 'biarticular_flexor.c1', 'biarticular_flexor.k1', 'biarticular_flexor.Lr1', 'biarticular_flexor.eta', 'biarticular_flexor.c2', 'biarticular_flexor.k2', 'biarticular_flexor.Lr2', 'biarticular_flexor.cT', 'biarticular_flexor.kT', 'biarticular_flexor.LrT', 'biarticular_flexor.beta', 'biarticular_flexor.omega', 'biarticular_flexor.rho', 'biarticular_flexor.Vmax', 'biarticular_flexor.cV0', 'biarticular_flexor.cV1', 'biarticular_flexor.aV0', 'biarticular_flexor.aV1', 'biarticular_flexor.aV2', 'biarticular_flexor.bV', 'biarticular_flexor.af', 'biarticular_flexor.nf0', 'biarticular_flexor.nf1', 'biarticular_flexor.TL', 'biarticular_flexor.cY', 'biarticular_flexor.VY', 'biarticular_flexor.TY', 'biarticular_flexor.path_length', 'biarticular_flexor.shoulder.moment_arm', 'biarticular_flexor.elbow.moment_arm', 'biarticular_flexor.activation', 'biarticular_extensor.max_isometric_force', 'biarticular_extensor.optimal_fascicle_length', 'biarticular_extensor.max_fascicle_length', 'biarticular_extensor.c1', 'biarticular_extensor.k1', 'biarticular_extensor.Lr1', 'biarticular_extensor.eta', 'biarticular_extensor.c2', 'biarticular_extensor.k2', 'biarticular_extensor.Lr2', 'biarticular_extensor.cT', 'biarticular_extensor.kT', 'biarticular_extensor.LrT', 'biarticular_extensor.beta', 'biarticular_extensor.omega', 'biarticular_extensor.rho', 'biarticular_extensor.Vmax', 'biarticular_extensor.cV0', 'biarticular_extensor.cV1', 'biarticular_extensor.aV0', 'biarticular_extensor.aV1', 'biarticular_extensor.aV2', 'biarticular_extensor.bV', 'biarticular_extensor.af', 'biarticular_extensor.nf0', 'biarticular_extensor.nf1', 'biarticular_extensor.TL', 'biarticular_extensor.cY', 'biarticular_extensor.VY', 'biarticular_extensor.TY', 'biarticular_extensor.path_length', 'biarticular_extensor.shoulder.moment_arm', 'biarticular_extensor.elbow.moment_arm', 'biarticular_extensor.activation')
-PARAMETER_DEFAULTS = (0.45, 0.45, 2.0, 0.05, 2.0, 0.45, 0.05, 1.0, 9.81, 1000.0, 0.5, 0.65, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45, 0.19, 0.0, 1000.0, 0.5, 0.65, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45, -0.19, 0.0, 1000.0, 0.5, 0.65, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45, 0.19, 0.0, 1000.0, 0.5, 0.65, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45, -0.19, 0.0, 1000.0, 1.0, 1.3, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.9, 0.19, 0.19, 0.0, 1000.0, 1.0, 1.3, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.9, -0.19, -0.19, 0.0)
+PARAMETERS = ('base.length', 'upper_arm.length', 'upper_arm.mass', 'upper_arm.width', 'forearm.mass',
+    'forearm.length', 'forearm.width', 'gun.mass', 'gravity', 'shoulder_flexor.max_isometric_force',
+    'shoulder_flexor.optimal_fascicle_length', 'shoulder_flexor.max_fascicle_length', 'shoulder_flexor.c1',
+    'shoulder_flexor.k1', 'shoulder_flexor.Lr1', 'shoulder_flexor.eta', 'shoulder_flexor.c2',
+    'shoulder_flexor.k2', 'shoulder_flexor.Lr2', 'shoulder_flexor.cT', 'shoulder_flexor.kT',
+    'shoulder_flexor.LrT', 'shoulder_flexor.beta', 'shoulder_flexor.omega', 'shoulder_flexor.rho',
+    'shoulder_flexor.Vmax', 'shoulder_flexor.cV0', 'shoulder_flexor.cV1', 'shoulder_flexor.aV0',
+    'shoulder_flexor.aV1', 'shoulder_flexor.aV2', 'shoulder_flexor.bV', 'shoulder_flexor.af',
+    'shoulder_flexor.nf0', 'shoulder_flexor.nf1', 'shoulder_flexor.TL', 'shoulder_flexor.cY',
+    'shoulder_flexor.VY', 'shoulder_flexor.TY', 'shoulder_flexor.path_length',
+    'shoulder_flexor.shoulder.moment_arm', 'shoulder_flexor.activation',
+    'shoulder_extensor.max_isometric_force', 'shoulder_extensor.optimal_fascicle_length',
+    'shoulder_extensor.max_fascicle_length', 'shoulder_extensor.c1', 'shoulder_extensor.k1',
+    'shoulder_extensor.Lr1', 'shoulder_extensor.eta', 'shoulder_extensor.c2', 'shoulder_extensor.k2',
+    'shoulder_extensor.Lr2', 'shoulder_extensor.cT', 'shoulder_extensor.kT', 'shoulder_extensor.LrT',
+    'shoulder_extensor.beta', 'shoulder_extensor.omega', 'shoulder_extensor.rho', 'shoulder_extensor.Vmax',
+    'shoulder_extensor.cV0', 'shoulder_extensor.cV1', 'shoulder_extensor.aV0', 'shoulder_extensor.aV1',
+    'shoulder_extensor.aV2', 'shoulder_extensor.bV', 'shoulder_extensor.af', 'shoulder_extensor.nf0',
+    'shoulder_extensor.nf1', 'shoulder_extensor.TL', 'shoulder_extensor.cY', 'shoulder_extensor.VY',
+    'shoulder_extensor.TY', 'shoulder_extensor.path_length', 'shoulder_extensor.shoulder.moment_arm',
+    'shoulder_extensor.activation', 'elbow_flexor.max_isometric_force',
+    'elbow_flexor.optimal_fascicle_length', 'elbow_flexor.max_fascicle_length', 'elbow_flexor.c1',
+    'elbow_flexor.k1', 'elbow_flexor.Lr1', 'elbow_flexor.eta', 'elbow_flexor.c2', 'elbow_flexor.k2',
+    'elbow_flexor.Lr2', 'elbow_flexor.cT', 'elbow_flexor.kT', 'elbow_flexor.LrT', 'elbow_flexor.beta',
+    'elbow_flexor.omega', 'elbow_flexor.rho', 'elbow_flexor.Vmax', 'elbow_flexor.cV0', 'elbow_flexor.cV1',
+    'elbow_flexor.aV0', 'elbow_flexor.aV1', 'elbow_flexor.aV2', 'elbow_flexor.bV', 'elbow_flexor.af',
+    'elbow_flexor.nf0', 'elbow_flexor.nf1', 'elbow_flexor.TL', 'elbow_flexor.cY', 'elbow_flexor.VY',
+    'elbow_flexor.TY', 'elbow_flexor.path_length', 'elbow_flexor.elbow.moment_arm', 'elbow_flexor.activation',
+    'elbow_extensor.max_isometric_force', 'elbow_extensor.optimal_fascicle_length',
+    'elbow_extensor.max_fascicle_length', 'elbow_extensor.c1', 'elbow_extensor.k1', 'elbow_extensor.Lr1',
+    'elbow_extensor.eta', 'elbow_extensor.c2', 'elbow_extensor.k2', 'elbow_extensor.Lr2', 'elbow_extensor.cT',
+    'elbow_extensor.kT', 'elbow_extensor.LrT', 'elbow_extensor.beta', 'elbow_extensor.omega',
+    'elbow_extensor.rho', 'elbow_extensor.Vmax', 'elbow_extensor.cV0', 'elbow_extensor.cV1',
+    'elbow_extensor.aV0', 'elbow_extensor.aV1', 'elbow_extensor.aV2', 'elbow_extensor.bV',
+    'elbow_extensor.af', 'elbow_extensor.nf0', 'elbow_extensor.nf1', 'elbow_extensor.TL', 'elbow_extensor.cY',
+    'elbow_extensor.VY', 'elbow_extensor.TY', 'elbow_extensor.path_length', 'elbow_extensor.elbow.moment_arm',
+    'elbow_extensor.activation', 'biarticular_flexor.max_isometric_force',
+    'biarticular_flexor.optimal_fascicle_length', 'biarticular_flexor.max_fascicle_length',
+    'biarticular_flexor.c1', 'biarticular_flexor.k1', 'biarticular_flexor.Lr1', 'biarticular_flexor.eta',
+    'biarticular_flexor.c2', 'biarticular_flexor.k2', 'biarticular_flexor.Lr2', 'biarticular_flexor.cT',
+    'biarticular_flexor.kT', 'biarticular_flexor.LrT', 'biarticular_flexor.beta', 'biarticular_flexor.omega',
+    'biarticular_flexor.rho', 'biarticular_flexor.Vmax', 'biarticular_flexor.cV0', 'biarticular_flexor.cV1',
+    'biarticular_flexor.aV0', 'biarticular_flexor.aV1', 'biarticular_flexor.aV2', 'biarticular_flexor.bV',
+    'biarticular_flexor.af', 'biarticular_flexor.nf0', 'biarticular_flexor.nf1', 'biarticular_flexor.TL',
+    'biarticular_flexor.cY', 'biarticular_flexor.VY', 'biarticular_flexor.TY',
+    'biarticular_flexor.path_length', 'biarticular_flexor.shoulder.moment_arm',
+    'biarticular_flexor.elbow.moment_arm', 'biarticular_flexor.activation',
+    'biarticular_extensor.max_isometric_force', 'biarticular_extensor.optimal_fascicle_length',
+    'biarticular_extensor.max_fascicle_length', 'biarticular_extensor.c1', 'biarticular_extensor.k1',
+    'biarticular_extensor.Lr1', 'biarticular_extensor.eta', 'biarticular_extensor.c2',
+    'biarticular_extensor.k2', 'biarticular_extensor.Lr2', 'biarticular_extensor.cT',
+    'biarticular_extensor.kT', 'biarticular_extensor.LrT', 'biarticular_extensor.beta',
+    'biarticular_extensor.omega', 'biarticular_extensor.rho', 'biarticular_extensor.Vmax',
+    'biarticular_extensor.cV0', 'biarticular_extensor.cV1', 'biarticular_extensor.aV0',
+    'biarticular_extensor.aV1', 'biarticular_extensor.aV2', 'biarticular_extensor.bV',
+    'biarticular_extensor.af', 'biarticular_extensor.nf0', 'biarticular_extensor.nf1',
+    'biarticular_extensor.TL', 'biarticular_extensor.cY', 'biarticular_extensor.VY',
+    'biarticular_extensor.TY', 'biarticular_extensor.path_length', 'biarticular_extensor.shoulder.moment_arm',
+    'biarticular_extensor.elbow.moment_arm', 'biarticular_extensor.activation')
+PARAMETER_DEFAULTS = (0.45, 0.45, 2.0, 0.05, 2.0, 0.45, 0.05, 1.0, 9.81, 1000.0, 0.5, 0.65, 23.0, 0.046, 1.17,
+    0.01, -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18,
+    0.56, 2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45, 0.19, 0.0, 1000.0, 0.5, 0.65, 23.0, 0.046, 1.17, 0.01,
+    -0.02, -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56,
+    2.11, 5.0, 0.088, 0.35, 0.1, 0.2, 0.45, -0.19, 0.0, 1000.0, 0.5, 0.65, 23.0, 0.046, 1.17, 0.01, -0.02,
+    -18.7, 0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11,
+    5.0, 0.088, 0.35, 0.1, 0.2, 0.45, 0.19, 0.0, 1000.0, 0.5, 0.65, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7,
+    0.79, 27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0,
+    0.088, 0.35, 0.1, 0.2, 0.45, -0.19, 0.0, 1000.0, 1.0, 1.3, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79,
+    27.8, 0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088,
+    0.35, 0.1, 0.2, 0.9, 0.19, 0.19, 0.0, 1000.0, 1.0, 1.3, 23.0, 0.046, 1.17, 0.01, -0.02, -18.7, 0.79, 27.8,
+    0.0047, 0.964, 2.3, 1.26, 1.62, -4.06, 5.88, 0.0, -4.7, 8.41, -5.34, 0.18, 0.56, 2.11, 5.0, 0.088, 0.35,
+    0.1, 0.2, 0.9, -0.19, -0.19, 0.0)
 INITIAL_STATE = (1.5707963267948966, 1.5707963267948966, 0.0, 0.0)
 JOINT_RANGES = ((0.6981317007977318, 4.71238898038469), (0.0, 2.6179938779914944))
 POINTS = ('hand',)
 MUSCLE_STATES = ()
-MUSCLES = {'shoulder_flexor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.shoulder', 'torque.shoulder'), 'shoulder_extensor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.shoulder', 'torque.shoulder'), 'elbow_flexor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.elbow', 'torque.elbow'), 'elbow_extensor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.elbow', 'torque.elbow'), 'biarticular_flexor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.shoulder', 'torque.shoulder', 'moment_arm.elbow', 'torque.elbow'), 'biarticular_extensor': ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.shoulder', 'torque.shoulder', 'moment_arm.elbow', 'torque.elbow')}
+MUSCLES = {'shoulder_flexor': ('activation', 'force_length', 'force_velocity', 'passive_stretch',
+    'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length',
+    'fascicle_velocity', 'force', 'moment_arm.shoulder', 'torque.shoulder'), 'shoulder_extensor':
+    ('activation', 'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression',
+    'contractile_force', 'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force',
+    'moment_arm.shoulder', 'torque.shoulder'), 'elbow_flexor': ('activation', 'force_length',
+    'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force', 'path_length',
+    'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.elbow', 'torque.elbow'),
+    'elbow_extensor': ('activation', 'force_length', 'force_velocity', 'passive_stretch',
+    'thick_filament_compression', 'contractile_force', 'path_length', 'path_velocity', 'fascicle_length',
+    'fascicle_velocity', 'force', 'moment_arm.elbow', 'torque.elbow'), 'biarticular_flexor': ('activation',
+    'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force',
+    'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.shoulder',
+    'torque.shoulder', 'moment_arm.elbow', 'torque.elbow'), 'biarticular_extensor': ('activation',
+    'force_length', 'force_velocity', 'passive_stretch', 'thick_filament_compression', 'contractile_force',
+    'path_length', 'path_velocity', 'fascicle_length', 'fascicle_velocity', 'force', 'moment_arm.shoulder',
+    'torque.shoulder', 'moment_arm.elbow', 'torque.elbow')}
 #: Indices in x of the fascicle lengths of compliant-tendon muscles (solved for equilibrium).
 EQUILIBRIUM_STATES = ()
 
@@ -29,8 +115,219 @@ def expressions(q, u, z, r, p):
 
     Returns the mass matrix M (nested lists), the forcing f (M u' = f), each named point's
     position, velocity and 2 x n Jacobian, the kinetic and potential energies, the muscle
-    states' rates, each muscle's outputs and the tendon-equilibrium residuals (N).
+    states' rates, each muscle's outputs, the tendon-equilibrium residuals (N) and the forcing
+    by source (N m per coordinate: gravity, velocity products, joint limits, inputs, and per
+    muscle its r F; they sum to f).
     """
+    # p[0]: base.length
+    # p[1]: upper_arm.length
+    # p[2]: upper_arm.mass
+    # p[3]: upper_arm.width
+    # p[4]: forearm.mass
+    # p[5]: forearm.length
+    # p[6]: forearm.width
+    # p[7]: gun.mass
+    # p[8]: gravity
+    # p[9]: shoulder_flexor.max_isometric_force
+    # p[10]: shoulder_flexor.optimal_fascicle_length
+    # p[11]: shoulder_flexor.max_fascicle_length
+    # p[12]: shoulder_flexor.c1
+    # p[13]: shoulder_flexor.k1
+    # p[14]: shoulder_flexor.Lr1
+    # p[15]: shoulder_flexor.eta
+    # p[16]: shoulder_flexor.c2
+    # p[17]: shoulder_flexor.k2
+    # p[18]: shoulder_flexor.Lr2
+    # p[19]: shoulder_flexor.cT
+    # p[20]: shoulder_flexor.kT
+    # p[21]: shoulder_flexor.LrT
+    # p[22]: shoulder_flexor.beta
+    # p[23]: shoulder_flexor.omega
+    # p[24]: shoulder_flexor.rho
+    # p[25]: shoulder_flexor.Vmax
+    # p[26]: shoulder_flexor.cV0
+    # p[27]: shoulder_flexor.cV1
+    # p[28]: shoulder_flexor.aV0
+    # p[29]: shoulder_flexor.aV1
+    # p[30]: shoulder_flexor.aV2
+    # p[31]: shoulder_flexor.bV
+    # p[32]: shoulder_flexor.af
+    # p[33]: shoulder_flexor.nf0
+    # p[34]: shoulder_flexor.nf1
+    # p[35]: shoulder_flexor.TL
+    # p[36]: shoulder_flexor.cY
+    # p[37]: shoulder_flexor.VY
+    # p[38]: shoulder_flexor.TY
+    # p[39]: shoulder_flexor.path_length
+    # p[40]: shoulder_flexor.shoulder.moment_arm
+    # p[41]: shoulder_flexor.activation
+    # p[42]: shoulder_extensor.max_isometric_force
+    # p[43]: shoulder_extensor.optimal_fascicle_length
+    # p[44]: shoulder_extensor.max_fascicle_length
+    # p[45]: shoulder_extensor.c1
+    # p[46]: shoulder_extensor.k1
+    # p[47]: shoulder_extensor.Lr1
+    # p[48]: shoulder_extensor.eta
+    # p[49]: shoulder_extensor.c2
+    # p[50]: shoulder_extensor.k2
+    # p[51]: shoulder_extensor.Lr2
+    # p[52]: shoulder_extensor.cT
+    # p[53]: shoulder_extensor.kT
+    # p[54]: shoulder_extensor.LrT
+    # p[55]: shoulder_extensor.beta
+    # p[56]: shoulder_extensor.omega
+    # p[57]: shoulder_extensor.rho
+    # p[58]: shoulder_extensor.Vmax
+    # p[59]: shoulder_extensor.cV0
+    # p[60]: shoulder_extensor.cV1
+    # p[61]: shoulder_extensor.aV0
+    # p[62]: shoulder_extensor.aV1
+    # p[63]: shoulder_extensor.aV2
+    # p[64]: shoulder_extensor.bV
+    # p[65]: shoulder_extensor.af
+    # p[66]: shoulder_extensor.nf0
+    # p[67]: shoulder_extensor.nf1
+    # p[68]: shoulder_extensor.TL
+    # p[69]: shoulder_extensor.cY
+    # p[70]: shoulder_extensor.VY
+    # p[71]: shoulder_extensor.TY
+    # p[72]: shoulder_extensor.path_length
+    # p[73]: shoulder_extensor.shoulder.moment_arm
+    # p[74]: shoulder_extensor.activation
+    # p[75]: elbow_flexor.max_isometric_force
+    # p[76]: elbow_flexor.optimal_fascicle_length
+    # p[77]: elbow_flexor.max_fascicle_length
+    # p[78]: elbow_flexor.c1
+    # p[79]: elbow_flexor.k1
+    # p[80]: elbow_flexor.Lr1
+    # p[81]: elbow_flexor.eta
+    # p[82]: elbow_flexor.c2
+    # p[83]: elbow_flexor.k2
+    # p[84]: elbow_flexor.Lr2
+    # p[85]: elbow_flexor.cT
+    # p[86]: elbow_flexor.kT
+    # p[87]: elbow_flexor.LrT
+    # p[88]: elbow_flexor.beta
+    # p[89]: elbow_flexor.omega
+    # p[90]: elbow_flexor.rho
+    # p[91]: elbow_flexor.Vmax
+    # p[92]: elbow_flexor.cV0
+    # p[93]: elbow_flexor.cV1
+    # p[94]: elbow_flexor.aV0
+    # p[95]: elbow_flexor.aV1
+    # p[96]: elbow_flexor.aV2
+    # p[97]: elbow_flexor.bV
+    # p[98]: elbow_flexor.af
+    # p[99]: elbow_flexor.nf0
+    # p[100]: elbow_flexor.nf1
+    # p[101]: elbow_flexor.TL
+    # p[102]: elbow_flexor.cY
+    # p[103]: elbow_flexor.VY
+    # p[104]: elbow_flexor.TY
+    # p[105]: elbow_flexor.path_length
+    # p[106]: elbow_flexor.elbow.moment_arm
+    # p[107]: elbow_flexor.activation
+    # p[108]: elbow_extensor.max_isometric_force
+    # p[109]: elbow_extensor.optimal_fascicle_length
+    # p[110]: elbow_extensor.max_fascicle_length
+    # p[111]: elbow_extensor.c1
+    # p[112]: elbow_extensor.k1
+    # p[113]: elbow_extensor.Lr1
+    # p[114]: elbow_extensor.eta
+    # p[115]: elbow_extensor.c2
+    # p[116]: elbow_extensor.k2
+    # p[117]: elbow_extensor.Lr2
+    # p[118]: elbow_extensor.cT
+    # p[119]: elbow_extensor.kT
+    # p[120]: elbow_extensor.LrT
+    # p[121]: elbow_extensor.beta
+    # p[122]: elbow_extensor.omega
+    # p[123]: elbow_extensor.rho
+    # p[124]: elbow_extensor.Vmax
+    # p[125]: elbow_extensor.cV0
+    # p[126]: elbow_extensor.cV1
+    # p[127]: elbow_extensor.aV0
+    # p[128]: elbow_extensor.aV1
+    # p[129]: elbow_extensor.aV2
+    # p[130]: elbow_extensor.bV
+    # p[131]: elbow_extensor.af
+    # p[132]: elbow_extensor.nf0
+    # p[133]: elbow_extensor.nf1
+    # p[134]: elbow_extensor.TL
+    # p[135]: elbow_extensor.cY
+    # p[136]: elbow_extensor.VY
+    # p[137]: elbow_extensor.TY
+    # p[138]: elbow_extensor.path_length
+    # p[139]: elbow_extensor.elbow.moment_arm
+    # p[140]: elbow_extensor.activation
+    # p[141]: biarticular_flexor.max_isometric_force
+    # p[142]: biarticular_flexor.optimal_fascicle_length
+    # p[143]: biarticular_flexor.max_fascicle_length
+    # p[144]: biarticular_flexor.c1
+    # p[145]: biarticular_flexor.k1
+    # p[146]: biarticular_flexor.Lr1
+    # p[147]: biarticular_flexor.eta
+    # p[148]: biarticular_flexor.c2
+    # p[149]: biarticular_flexor.k2
+    # p[150]: biarticular_flexor.Lr2
+    # p[151]: biarticular_flexor.cT
+    # p[152]: biarticular_flexor.kT
+    # p[153]: biarticular_flexor.LrT
+    # p[154]: biarticular_flexor.beta
+    # p[155]: biarticular_flexor.omega
+    # p[156]: biarticular_flexor.rho
+    # p[157]: biarticular_flexor.Vmax
+    # p[158]: biarticular_flexor.cV0
+    # p[159]: biarticular_flexor.cV1
+    # p[160]: biarticular_flexor.aV0
+    # p[161]: biarticular_flexor.aV1
+    # p[162]: biarticular_flexor.aV2
+    # p[163]: biarticular_flexor.bV
+    # p[164]: biarticular_flexor.af
+    # p[165]: biarticular_flexor.nf0
+    # p[166]: biarticular_flexor.nf1
+    # p[167]: biarticular_flexor.TL
+    # p[168]: biarticular_flexor.cY
+    # p[169]: biarticular_flexor.VY
+    # p[170]: biarticular_flexor.TY
+    # p[171]: biarticular_flexor.path_length
+    # p[172]: biarticular_flexor.shoulder.moment_arm
+    # p[173]: biarticular_flexor.elbow.moment_arm
+    # p[174]: biarticular_flexor.activation
+    # p[175]: biarticular_extensor.max_isometric_force
+    # p[176]: biarticular_extensor.optimal_fascicle_length
+    # p[177]: biarticular_extensor.max_fascicle_length
+    # p[178]: biarticular_extensor.c1
+    # p[179]: biarticular_extensor.k1
+    # p[180]: biarticular_extensor.Lr1
+    # p[181]: biarticular_extensor.eta
+    # p[182]: biarticular_extensor.c2
+    # p[183]: biarticular_extensor.k2
+    # p[184]: biarticular_extensor.Lr2
+    # p[185]: biarticular_extensor.cT
+    # p[186]: biarticular_extensor.kT
+    # p[187]: biarticular_extensor.LrT
+    # p[188]: biarticular_extensor.beta
+    # p[189]: biarticular_extensor.omega
+    # p[190]: biarticular_extensor.rho
+    # p[191]: biarticular_extensor.Vmax
+    # p[192]: biarticular_extensor.cV0
+    # p[193]: biarticular_extensor.cV1
+    # p[194]: biarticular_extensor.aV0
+    # p[195]: biarticular_extensor.aV1
+    # p[196]: biarticular_extensor.aV2
+    # p[197]: biarticular_extensor.bV
+    # p[198]: biarticular_extensor.af
+    # p[199]: biarticular_extensor.nf0
+    # p[200]: biarticular_extensor.nf1
+    # p[201]: biarticular_extensor.TL
+    # p[202]: biarticular_extensor.cY
+    # p[203]: biarticular_extensor.VY
+    # p[204]: biarticular_extensor.TY
+    # p[205]: biarticular_extensor.path_length
+    # p[206]: biarticular_extensor.shoulder.moment_arm
+    # p[207]: biarticular_extensor.elbow.moment_arm
+    # p[208]: biarticular_extensor.activation
     x0 = 1/p[10]
     x1 = q[0] - 1.5707963267948966
     x2 = p[39] - p[40]*x1
@@ -40,7 +337,10 @@ def expressions(q, u, z, r, p):
     x6 = ca.exp(-ca.if_else((x5 == 0), 0, x5**p[24]))
     x7 = p[40]*u[0]
     x8 = x0*x7
-    x9 = ca.if_else((x8 >= 0), (p[25] + x8)/(p[25] - x8*(p[26] + p[27]*x4)), (p[31] + x8*(p[28] + p[29]*x4 + p[30]*x2**2/p[10]**2))/(p[31] - x8))
+    x9 = (
+        ca.if_else((x8 >= 0), (p[25] + x8)/(p[25] - x8*(p[26] + p[27]*x4)), (p[31] + x8*(p[28] + p[29]*x4 +
+        p[30]*x2**2/p[10]**2))/(p[31] - x8))
+    )
     x10 = p[12]*p[13]*ca.log(ca.exp((-p[14] + x2/p[11])/p[13]) + 1) - p[15]*x8
     x11 = p[9]*ca.fmax(0, p[41]*(x3 + x6*x9) + x10)
     x12 = 1/p[43]
@@ -51,7 +351,10 @@ def expressions(q, u, z, r, p):
     x17 = ca.exp(-ca.if_else((x16 == 0), 0, x16**p[57]))
     x18 = p[73]*u[0]
     x19 = x12*x18
-    x20 = ca.if_else((x19 >= 0), (p[58] + x19)/(p[58] - x19*(p[59] + p[60]*x15)), (p[64] + x19*(p[61] + p[62]*x15 + p[63]*x13**2/p[43]**2))/(p[64] - x19))
+    x20 = (
+        ca.if_else((x19 >= 0), (p[58] + x19)/(p[58] - x19*(p[59] + p[60]*x15)), (p[64] + x19*(p[61] +
+        p[62]*x15 + p[63]*x13**2/p[43]**2))/(p[64] - x19))
+    )
     x21 = p[45]*p[46]*ca.log(ca.exp((-p[47] + x13/p[44])/p[46]) + 1) - p[48]*x19
     x22 = p[42]*ca.fmax(0, p[74]*(x14 + x17*x20) + x21)
     x23 = 1/p[76]
@@ -64,7 +367,10 @@ def expressions(q, u, z, r, p):
     x30 = p[106]*u[1]
     x31 = x23*x30
     x32 = x23*x26
-    x33 = ca.if_else((x31 >= 0), (p[91] + x31)/(p[91] - x31*(p[92] + p[93]*x32)), (p[97] + x31*(p[94] + p[95]*x32 + p[96]*x26**2/p[76]**2))/(p[97] - x31))
+    x33 = (
+        ca.if_else((x31 >= 0), (p[91] + x31)/(p[91] - x31*(p[92] + p[93]*x32)), (p[97] + x31*(p[94] +
+        p[95]*x32 + p[96]*x26**2/p[76]**2))/(p[97] - x31))
+    )
     x34 = p[78]*p[79]*ca.log(ca.exp((-p[80] + x26/p[77])/p[79]) + 1) - p[81]*x31
     x35 = p[75]*ca.fmax(0, p[107]*(x27 + x29*x33) + x34)
     x36 = 1/p[109]
@@ -76,7 +382,10 @@ def expressions(q, u, z, r, p):
     x42 = p[139]*u[1]
     x43 = x36*x42
     x44 = x36*x38
-    x45 = ca.if_else((x43 >= 0), (p[124] + x43)/(p[124] - x43*(p[125] + p[126]*x44)), (p[130] + x43*(p[127] + p[128]*x44 + p[129]*x38**2/p[109]**2))/(p[130] - x43))
+    x45 = (
+        ca.if_else((x43 >= 0), (p[124] + x43)/(p[124] - x43*(p[125] + p[126]*x44)), (p[130] + x43*(p[127] +
+        p[128]*x44 + p[129]*x38**2/p[109]**2))/(p[130] - x43))
+    )
     x46 = p[111]*p[112]*ca.log(ca.exp((-p[113] + x38/p[110])/p[112]) + 1) - p[114]*x43
     x47 = p[108]*ca.fmax(0, p[140]*(x39 + x41*x45) + x46)
     x48 = 1/p[142]
@@ -88,7 +397,10 @@ def expressions(q, u, z, r, p):
     x54 = -p[173]*u[1] - p[172]*u[0]
     x55 = x48*x54
     x56 = x48*x50
-    x57 = ca.if_else((x55 <= 0), (p[157] - x55)/(p[157] + x55*(p[158] + p[159]*x56)), (p[163] - x55*(p[160] + p[161]*x56 + p[162]*x50**2/p[142]**2))/(p[163] + x55))
+    x57 = (
+        ca.if_else((x55 <= 0), (p[157] - x55)/(p[157] + x55*(p[158] + p[159]*x56)), (p[163] - x55*(p[160] +
+        p[161]*x56 + p[162]*x50**2/p[142]**2))/(p[163] + x55))
+    )
     x58 = p[144]*p[145]*ca.log(ca.exp((-p[146] + x50/p[143])/p[145]) + 1) + p[147]*x55
     x59 = p[141]*ca.fmax(0, p[174]*(x51 + x53*x57) + x58)
     x60 = 1/p[176]
@@ -100,67 +412,86 @@ def expressions(q, u, z, r, p):
     x66 = -p[207]*u[1] - p[206]*u[0]
     x67 = x60*x66
     x68 = x60*x62
-    x69 = ca.if_else((x67 <= 0), (p[191] - x67)/(p[191] + x67*(p[192] + p[193]*x68)), (p[197] - x67*(p[194] + p[195]*x68 + p[196]*x62**2/p[176]**2))/(p[197] + x67))
+    x69 = (
+        ca.if_else((x67 <= 0), (p[191] - x67)/(p[191] + x67*(p[192] + p[193]*x68)), (p[197] - x67*(p[194] +
+        p[195]*x68 + p[196]*x62**2/p[176]**2))/(p[197] + x67))
+    )
     x70 = p[178]*p[179]*ca.log(ca.exp((-p[180] + x62/p[177])/p[179]) + 1) + p[181]*x67
     x71 = p[175]*ca.fmax(0, p[208]*(x63 + x65*x69) + x70)
-    x72 = (1/2)*p[2]
-    x73 = (1/2)*p[4]
-    x74 = p[1]**2
-    x75 = (1/4)*x74
-    x76 = p[2]*(p[3]**2 + x74)
-    x77 = p[5]**2
-    x78 = p[4]*(p[6]**2 + x77)
-    x79 = ca.cos(q[0])
-    x80 = ca.sin(q[0])
-    x81 = q[1] + q[0]
-    x82 = ca.cos(x81)
-    x83 = ca.sin(x81)
-    x84 = u[1] + u[0]
-    x85 = u[0]**2
-    x86 = p[8]*p[2]
-    k6 = -x80
+    x72 = p[4] + p[7]
+    x73 = (1/2)*p[2]
+    x74 = p[1]*x73
+    x75 = (1/2)*p[4]
+    x76 = p[5]*p[7] + p[5]*x75
+    x77 = p[1]**2
+    x78 = (1/4)*x77
+    x79 = p[2]*(p[3]**2 + x77)
+    x80 = p[5]**2
+    x81 = p[4]*(p[6]**2 + x80)
+    x82 = ca.cos(q[0])
+    x83 = -x82
+    x84 = ca.sin(q[0])
+    x85 = -x84
+    x86 = q[1] + q[0]
+    x87 = ca.cos(x86)
+    x88 = -x87
+    x89 = ca.sin(x86)
+    x90 = -x89
+    x91 = u[1] + u[0]
+    x92 = u[0]**2
+    x93 = p[8]*p[2]
+    k6 = x85
     k10 = p[1]*k6
-    k12 = -x83
-    k2 = p[5]*p[7] + p[5]*x73
+    k12 = x90
+    k2 = x76
     k18 = k12*k2
-    x87 = k10*k18
-    k11 = -x82
+    x94 = k10*k18
+    k11 = x88
     k17 = k11*k2
-    k5 = -x79
+    k5 = x83
     k9 = p[1]*k5
-    x88 = k17*k9
-    x89 = p[1]*x79
-    x90 = p[5]*x82
-    x91 = x89 + x90
-    x92 = p[1]*x80
-    x93 = p[5]*x83
-    x94 = x92 + x93
-    x95 = -x94
-    x96 = u[0]*x92
-    x97 = x84*x93
-    x98 = x96 + x97
-    x99 = u[0]*x89
-    x100 = x84*x90
-    x101 = -x100 - x99
-    x102 = x75*x85
-    x103 = -x7
-    x104 = -x18
-    x105 = -x30
-    x106 = -x42
-    muscle_force_0 = x11
-    muscle_force_1 = x22
-    muscle_force_2 = x35
-    muscle_force_3 = x47
-    muscle_force_4 = x59
+    x95 = k17*k9
     muscle_force_5 = x71
-    k0 = p[4] + p[7]
-    k1 = p[1]*x72
-    k3 = p[2]*x75 + (1/12)*x76
-    k4 = (1/4)*p[4]*x77 + p[7]*x77 + (1/12)*x78
+    x96 = muscle_force_5*p[206]
+    muscle_force_4 = x59
+    x97 = muscle_force_4*p[172]
+    muscle_force_1 = x22
+    x98 = muscle_force_1*p[73]
+    muscle_force_0 = x11
+    x99 = muscle_force_0*p[40]
+    x100 = p[207]*muscle_force_5
+    x101 = p[173]*muscle_force_4
+    muscle_force_3 = x47
+    x102 = p[139]*muscle_force_3
+    muscle_force_2 = x35
+    x103 = p[106]*muscle_force_2
+    x104 = p[1]*x82
+    x105 = p[5]*x87
+    x106 = x104 + x105
+    x107 = p[1]*x84
+    x108 = p[5]*x89
+    x109 = x107 + x108
+    x110 = -x109
+    x111 = u[0]*x107
+    x112 = x108*x91
+    x113 = x111 + x112
+    x114 = u[0]*x104
+    x115 = x105*x91
+    x116 = -x114 - x115
+    x117 = -x106
+    x118 = x78*x92
+    x119 = -x7
+    x120 = -x18
+    x121 = -x30
+    x122 = -x42
+    k0 = x72
+    k1 = x74
+    k3 = p[2]*x78 + (1/12)*x79
+    k4 = (1/4)*p[4]*x80 + p[7]*x80 + (1/12)*x81
     k7 = k1*k5
     k8 = k1*k6
-    k13 = x84
-    k14 = x85
+    k13 = x91
+    k14 = x92
     k15 = -k14*k9
     k16 = p[8] - k10*k14
     k19 = p[5]*k11
@@ -169,24 +500,82 @@ def expressions(q, u, z, r, p):
     k22 = -r[2] + k0*k15 - k17*k21
     k23 = -r[3] + k0*k16 - k18*k21
     k24 = r[2]*k20 - r[3]*k19 - k15*k18 + k16*k17
-    k25 = x85
+    k25 = x92
     k26 = k22 - k25*k7
-    k27 = k23 - k25*k8 + x86
+    k27 = k23 - k25*k8 + x93
     k28 = p[8]*k7 - k10*k22 + k23*k9 + k24
     k29 = p[2] + k0
     k30 = k0*k9 + k17 + k7
     k31 = k0*k10 + k18 + k8
-    k32 = k0*x74 + k3 + k4 + 2*x87 + 2*x88
-    k33 = k4 + x87 + x88
+    k32 = k0*x77 + k3 + k4 + 2*x94 + 2*x95
+    k33 = k4 + x94 + x95
+    g0 = x72
+    g1 = x74
+    g2 = x76
+    g5 = x83
+    g7 = g1*g5
+    g9 = p[1]*g5
+    g11 = x88
+    g13 = g11*g2
+    g15 = p[8]*g0
+    g16 = p[8]*g13
+    g18 = p[8]*g7 + g15*g9 + g16
+    c0 = x72
+    c2 = x76
+    c5 = x83
+    c6 = x85
+    c9 = p[1]*c5
+    c10 = p[1]*c6
+    c11 = x88
+    c12 = x90
+    c13 = x91
+    c14 = x92
+    c15 = -c14*c9
+    c16 = -c10*c14
+    c17 = c11*c2
+    c18 = c12*c2
+    c19 = c13**2
+    c20 = c0*c15 - c17*c19
+    c21 = c0*c16 - c18*c19
+    c22 = -c15*c18 + c16*c17
+    c26 = -c10*c20 + c21*c9 + c22
     return {
         "mass_matrix": [[k32, k33], [k33, k4]],
-        "forcing": [muscle_force_5*p[206] + muscle_force_4*p[172] + r[0] + muscle_force_1*p[73] + muscle_force_0*p[40] - k28, p[207]*muscle_force_5 + p[173]*muscle_force_4 + r[1] + p[139]*muscle_force_3 + p[106]*muscle_force_2 - k24],
-        "points": [([-p[0] - x91 + 0.45, x95], [x98, x101], [[x94, x93], [-x91, -x90]])],
-        "kinetic_energy": (1/2)*p[7]*(x101**2 + x98**2) + x72*(x102*x79**2 + x102*x80**2) + x73*((-1/2*x100 - x99)**2 + (x96 + (1/2)*x97)**2) + (1/24)*x76*x85 + (1/24)*x78*x84**2,
-        "potential_energy": p[4]*p[8]*(-x92 - 1/2*x93) + p[8]*p[7]*x95 - 1/2*x86*x92,
+        "forcing": [r[0] - k28 + x96 + x97 + x98 + x99, r[1] - k24 + x100 + x101 + x102 + x103],
+        "points": [([-p[0] - x106 + 0.45, x110], [x113, x116], [[x109, x108], [x117, -x105]])],
+        "kinetic_energy": (1/2)*p[7]*(x113**2 + x116**2) + x73*(x118*x82**2 + x118*x84**2) + x75*((x111 +
+            (1/2)*x112)**2 + (-x114 - 1/2*x115)**2) + (1/24)*x79*x92 + (1/24)*x81*x91**2,
+        "potential_energy": p[4]*p[8]*(-x107 - 1/2*x108) + p[8]*p[7]*x110 - 1/2*x107*x93,
         "state_rates": [],
-        "muscles": {'shoulder_flexor': {'activation': p[41], 'force_length': x6, 'force_velocity': x9, 'passive_stretch': p[9]*x10, 'thick_filament_compression': p[41]*p[9]*x3, 'contractile_force': x11, 'path_length': x2, 'path_velocity': x103, 'fascicle_length': x2, 'fascicle_velocity': x103, 'force': x11, 'moment_arm.shoulder': p[40], 'torque.shoulder': p[40]*x11}, 'shoulder_extensor': {'activation': p[74], 'force_length': x17, 'force_velocity': x20, 'passive_stretch': p[42]*x21, 'thick_filament_compression': p[74]*p[42]*x14, 'contractile_force': x22, 'path_length': x13, 'path_velocity': x104, 'fascicle_length': x13, 'fascicle_velocity': x104, 'force': x22, 'moment_arm.shoulder': p[73], 'torque.shoulder': p[73]*x22}, 'elbow_flexor': {'activation': p[107], 'force_length': x29, 'force_velocity': x33, 'passive_stretch': p[75]*x34, 'thick_filament_compression': p[107]*p[75]*x27, 'contractile_force': x35, 'path_length': x26, 'path_velocity': x105, 'fascicle_length': x26, 'fascicle_velocity': x105, 'force': x35, 'moment_arm.elbow': p[106], 'torque.elbow': p[106]*x35}, 'elbow_extensor': {'activation': p[140], 'force_length': x41, 'force_velocity': x45, 'passive_stretch': p[108]*x46, 'thick_filament_compression': p[140]*p[108]*x39, 'contractile_force': x47, 'path_length': x38, 'path_velocity': x106, 'fascicle_length': x38, 'fascicle_velocity': x106, 'force': x47, 'moment_arm.elbow': p[139], 'torque.elbow': p[139]*x47}, 'biarticular_flexor': {'activation': p[174], 'force_length': x53, 'force_velocity': x57, 'passive_stretch': p[141]*x58, 'thick_filament_compression': p[174]*p[141]*x51, 'contractile_force': x59, 'path_length': x50, 'path_velocity': x54, 'fascicle_length': x50, 'fascicle_velocity': x54, 'force': x59, 'moment_arm.shoulder': p[172], 'torque.shoulder': p[172]*x59, 'moment_arm.elbow': p[173], 'torque.elbow': p[173]*x59}, 'biarticular_extensor': {'activation': p[208], 'force_length': x65, 'force_velocity': x69, 'passive_stretch': p[175]*x70, 'thick_filament_compression': p[208]*p[175]*x63, 'contractile_force': x71, 'path_length': x62, 'path_velocity': x66, 'fascicle_length': x62, 'fascicle_velocity': x66, 'force': x71, 'moment_arm.shoulder': p[206], 'torque.shoulder': p[206]*x71, 'moment_arm.elbow': p[207], 'torque.elbow': p[207]*x71}},
+        "muscles": {'shoulder_flexor': {'activation': p[41], 'force_length': x6, 'force_velocity': x9,
+            'passive_stretch': p[9]*x10, 'thick_filament_compression': p[41]*p[9]*x3, 'contractile_force':
+            x11, 'path_length': x2, 'path_velocity': x119, 'fascicle_length': x2, 'fascicle_velocity': x119,
+            'force': x11, 'moment_arm.shoulder': p[40], 'torque.shoulder': p[40]*x11}, 'shoulder_extensor':
+            {'activation': p[74], 'force_length': x17, 'force_velocity': x20, 'passive_stretch': p[42]*x21,
+            'thick_filament_compression': p[74]*p[42]*x14, 'contractile_force': x22, 'path_length': x13,
+            'path_velocity': x120, 'fascicle_length': x13, 'fascicle_velocity': x120, 'force': x22,
+            'moment_arm.shoulder': p[73], 'torque.shoulder': p[73]*x22}, 'elbow_flexor': {'activation':
+            p[107], 'force_length': x29, 'force_velocity': x33, 'passive_stretch': p[75]*x34,
+            'thick_filament_compression': p[107]*p[75]*x27, 'contractile_force': x35, 'path_length': x26,
+            'path_velocity': x121, 'fascicle_length': x26, 'fascicle_velocity': x121, 'force': x35,
+            'moment_arm.elbow': p[106], 'torque.elbow': p[106]*x35}, 'elbow_extensor': {'activation': p[140],
+            'force_length': x41, 'force_velocity': x45, 'passive_stretch': p[108]*x46,
+            'thick_filament_compression': p[140]*p[108]*x39, 'contractile_force': x47, 'path_length': x38,
+            'path_velocity': x122, 'fascicle_length': x38, 'fascicle_velocity': x122, 'force': x47,
+            'moment_arm.elbow': p[139], 'torque.elbow': p[139]*x47}, 'biarticular_flexor': {'activation':
+            p[174], 'force_length': x53, 'force_velocity': x57, 'passive_stretch': p[141]*x58,
+            'thick_filament_compression': p[174]*p[141]*x51, 'contractile_force': x59, 'path_length': x50,
+            'path_velocity': x54, 'fascicle_length': x50, 'fascicle_velocity': x54, 'force': x59,
+            'moment_arm.shoulder': p[172], 'torque.shoulder': p[172]*x59, 'moment_arm.elbow': p[173],
+            'torque.elbow': p[173]*x59}, 'biarticular_extensor': {'activation': p[208], 'force_length': x65,
+            'force_velocity': x69, 'passive_stretch': p[175]*x70, 'thick_filament_compression':
+            p[208]*p[175]*x63, 'contractile_force': x71, 'path_length': x62, 'path_velocity': x66,
+            'fascicle_length': x62, 'fascicle_velocity': x66, 'force': x71, 'moment_arm.shoulder': p[206],
+            'torque.shoulder': p[206]*x71, 'moment_arm.elbow': p[207], 'torque.elbow': p[207]*x71}},
         "equilibrium": [],
+        "forces_by_source": {'gravity': [-g18, -g16], 'velocity_products': [-c26, -c22], 'joint_limits': [0,
+            0], 'inputs': [r[2]*x109 + r[3]*x117 + r[0], r[1] + r[2]*x108 - r[3]*x105], 'muscles': [[x99, 0],
+            [x98, 0], [0, x103], [0, x102], [x97, x101], [x96, x100]]},
     }
 
 
@@ -250,6 +639,19 @@ def build_functions(parameter_values=None):
             f"muscle_{name}", [x, r], ["x", "r"], list(outputs.values()),
             [key.replace(".", "_") for key in outputs],
         )
+    sources = out["forces_by_source"]
+
+    def column(values):
+        return ca.vertcat(*values) if n else ca.SX(0, 1)
+
+    muscle_forces = (ca.horzcat(*[column(c) for c in sources["muscles"]]) if sources["muscles"]
+                     else ca.SX(n, 0))
+    functions["generalized_forces"] = function(
+        "generalized_forces", [x, r], ["x", "r"],
+        [column(sources["gravity"]), column(sources["velocity_products"]), muscle_forces,
+         column(sources["joint_limits"]), column(sources["inputs"])],
+        ["gravity", "velocity_products", "muscles", "joint_limits", "inputs"],
+    )
     if EQUILIBRIUM_STATES:
         functions["tendon_equilibrium"] = function(
             "tendon_equilibrium", [x, r], ["x", "r"], [ca.vertcat(*out["equilibrium"])], ["residual"]
