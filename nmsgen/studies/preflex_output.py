@@ -327,8 +327,10 @@ def write_report(variants: dict[str, Variant], claims: dict[str, dict], timings:
               "Stiffness K (N/m) from 1 cm displacements in 24 directions and exactly from the Jacobian (gravity "
               "term included; the table also gives the muscles' part without it); viscosity B (N s/m) from 10 cm/s "
               "movements in 24 directions and from the per-direction one-sided Jacobian (ellipse fit residual given). "
-              "With tendons (IV) the measurement is quasi-static: fascicles in equilibrium with their tendons "
-              "(see `nmsgen/analyses/impedance.py`). Axes are the symmetric part's eigenvalues; 'unstable' = not positive definite; "
+              "With tendons (IV) the measurement is quasi-static: after a displacement the fascicles are "
+              "re-equilibrated with their tendons; during a movement each fascicle is in the steady motion of "
+              f"tendon rule `{preflex.TENDON_RULE}` (tendon force = fascicle force, the junction mass unaccelerated; "
+              "see `nmsgen/analyses/impedance.py`). Axes are the symmetric part's eigenvalues; 'unstable' = not positive definite; "
               "'zero' = no impedance at all (no velocity dependence in sets I and II; no muscle stiffness in set I).", ""]
 
     def axes(info: Ellipse) -> str:
