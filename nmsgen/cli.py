@@ -118,7 +118,7 @@ def _check_simulate_options(args: argparse.Namespace) -> None:
     if rows > MAX_OUTPUT_VALUES:
         raise NmsgenError(f"--output-step {args.output_step:g}: {rows:.3g} output rows over --duration "
                           f"{args.duration:g} s, more than {MAX_OUTPUT_VALUES:.0e}; use a larger output step")
-    if args.method == "rk4" and args.duration / args.step > MAX_RK4_STEPS:
+    if args.method == "rk4" and args.duration / args.step > MAX_RK4_STEPS:  # before the spec is derived
         raise NmsgenError(f"--step {args.step:g}: {args.duration / args.step:.3g} RK4 steps over --duration "
                           f"{args.duration:g} s, more than {MAX_RK4_STEPS:.0e}; use a larger step or --method cvodes")
     if args.rtol < MIN_RTOL or args.rtol >= 1:
@@ -379,6 +379,8 @@ def _one_line(message: str) -> str:
 
 
 def parser() -> argparse.ArgumentParser:
+    from .simulate import INTEGRATORS
+
     main = _Parser(prog="nmsgen", description=__doc__)
     commands = main.add_subparsers(dest="command", required=True)
 
@@ -403,7 +405,8 @@ def parser() -> argparse.ArgumentParser:
                                "joint by its coordinate name)")
     simulate.add_argument("--input", action="append", default=[], metavar="NAME=VALUE|T0:V0,T1:V1",
                           help="an input, constant or piecewise constant (recoil.x=0:-2000,0.01:0)")
-    simulate.add_argument("--method", choices=("cvodes", "rk4"), default="cvodes")
+    simulate.add_argument("--method", choices=tuple(INTEGRATORS), default="cvodes",
+                          help="; ".join(f"{name}: {method.description}" for name, method in INTEGRATORS.items()))
     simulate.add_argument("--rtol", type=float, default=1e-10)
     simulate.add_argument("--atol", type=float, default=1e-10)
     simulate.add_argument("--step", type=float, default=1e-4, help="rk4 step (s)")

@@ -6,10 +6,10 @@ value from its switch time on, e.g. a 2000 N hand force for 10 ms is
 ``{"recoil.x": [(0.0, -2000.0), (0.01, 0.0)]}``. Integration intervals are cut at every switch
 time, so a switch is never smeared over a step.
 
-Methods: ``"cvodes"`` (SUNDIALS CVODES, BDF, error-controlled: ``rtol``, ``atol``) and ``"rk4"``
-(classical Runge–Kutta, fixed step at most ``step``; each interval between output and switch
-times is divided into equal steps). The whole simulation is one CasADi function; batches are
-that function mapped over the batch on ``threads`` threads.
+Methods (the registry :data:`INTEGRATORS`): ``"cvodes"`` (SUNDIALS CVODES, BDF, error-controlled:
+``rtol``, ``atol``) and ``"rk4"`` (classical Runge–Kutta, fixed step at most ``step``; each interval
+between output and switch times is divided into equal steps). The whole simulation is one CasADi
+function; batches are that function mapped over the batch on ``threads`` threads.
 """
 from __future__ import annotations
 
@@ -24,7 +24,8 @@ import tempfile
 import threading
 import weakref
 from dataclasses import dataclass
-from typing import Mapping, Sequence, Union
+from types import MappingProxyType
+from typing import Callable, Mapping, Sequence, Union
 
 import casadi as ca
 import numpy as np
@@ -100,25 +101,13 @@ def check_request(duration: float, output_step: float, n_states: int, runs: int 
     naming the argument."""
     duration = _finite_positive("duration", duration)
     output_step = _finite_positive("output_step", output_step)
-    if method not in ("cvodes", "rk4"):
-        raise ModelError(f"unknown integration method {method!r}; choose 'cvodes' or 'rk4'")
+    settings = integrator(method)
     rows = duration / output_step + 1
     if rows * n_states * runs > MAX_OUTPUT_VALUES:
         raise ModelError(f"output_step {output_step:g} s over duration {duration:g} s gives {rows:.3g} output times "
                          f"x {n_states} states x {runs} runs = {rows * n_states * runs:.3g} values, more than "
                          f"{MAX_OUTPUT_VALUES:.0e}: use a larger output step or a shorter duration")
-    if method == "cvodes":
-        rtol, atol = _finite_positive("rtol", rtol), _finite_positive("atol", atol)
-        if rtol < MIN_RTOL:
-            raise ModelError(f"rtol {rtol:g} is below {MIN_RTOL:g}: double precision cannot meet it")
-        if rtol >= 1:
-            raise ModelError(f"rtol {rtol:g} must be below 1 (it is relative)")
-    else:
-        step = _finite_positive("step", step)
-        steps = math.ceil(duration / step)
-        if steps > MAX_RK4_STEPS:
-            raise ModelError(f"step {step:g} s over duration {duration:g} s gives {steps:.3g} RK4 steps, more than "
-                             f"{MAX_RK4_STEPS:.0e}: use a larger step, or method cvodes")
+    settings.check(duration, rtol, atol, step)
 
 
 def output_times(duration: float, output_step: float) -> np.ndarray:
@@ -272,19 +261,73 @@ def _rk4_function(model: CompiledModel, grid: np.ndarray, step: float) -> ca.Fun
     return ca.Function("simulation", [x0, inputs, *parameters], [ca.horzcat(*columns)])
 
 
+def _check_cvodes(duration: float, rtol: float, atol: float, step: float) -> None:
+    rtol, atol = _finite_positive("rtol", rtol), _finite_positive("atol", atol)
+    if rtol < MIN_RTOL:
+        raise ModelError(f"rtol {rtol:g} is below {MIN_RTOL:g}: double precision cannot meet it")
+    if rtol >= 1:
+        raise ModelError(f"rtol {rtol:g} must be below 1 (it is relative)")
+
+
+def _check_rk4(duration: float, rtol: float, atol: float, step: float) -> None:
+    step = _finite_positive("step", step)
+    steps = math.ceil(duration / step)
+    if steps > MAX_RK4_STEPS:
+        raise ModelError(f"step {step:g} s over duration {duration:g} s gives {steps:.3g} RK4 steps, more than "
+                         f"{MAX_RK4_STEPS:.0e}: use a larger step, or method cvodes")
+
+
+def _build_cvodes(model: CompiledModel, grid: np.ndarray, breaks: set[float], rtol: float, atol: float,
+                  step: float) -> ca.Function:
+    return _cvodes_function(model, grid, breaks, rtol, atol)
+
+
+def _build_rk4(model: CompiledModel, grid: np.ndarray, breaks: set[float], rtol: float, atol: float,
+               step: float) -> ca.Function:
+    if step <= 0:
+        raise ModelError(f"rk4 step must be positive, got {step}")
+    return _rk4_function(model, grid, step)
+
+
+@dataclass(frozen=True)
+class Integrator:
+    """An integration method. ``build(model, grid, breaks, rtol, atol, step)`` returns the CasADi
+    function ``(x0, inputs[, p]) -> states`` on ``grid`` (inputs constant on each interval, a switch
+    allowed at each of ``breaks``); ``check(duration, rtol, atol, step)`` refuses its settings before
+    any work (:class:`nmsgen.errors.ModelError`); ``c_code`` says whether that function can be
+    generated as C; ``description`` is for users."""
+
+    build: Callable[..., ca.Function]
+    check: Callable[[float, float, float, float], None]
+    c_code: bool
+    description: str
+
+
+#: The integration methods by name (``method=`` of :func:`simulate`, ``--method`` of the CLI). A new
+#: method is its build and check functions and one entry here; batches, caching and trajectories
+#: work unchanged.
+INTEGRATORS: Mapping[str, Integrator] = MappingProxyType({
+    "cvodes": Integrator(_build_cvodes, _check_cvodes, c_code=False,
+                         description="SUNDIALS CVODES (BDF, error-controlled by rtol and atol), restarted at input switches"),
+    "rk4": Integrator(_build_rk4, _check_rk4, c_code=True,
+                      description="classical Runge-Kutta, fixed steps no longer than step"),
+})
+
+
+def integrator(method: str) -> Integrator:
+    """The registered integration method ``method``, or a :class:`nmsgen.errors.ModelError` naming them."""
+    if method not in INTEGRATORS:
+        raise ModelError(f"unknown integration method {method!r}; choose {' or '.join(map(repr, INTEGRATORS))}")
+    return INTEGRATORS[method]
+
+
 def simulation_function(model: CompiledModel, grid: np.ndarray, breaks: set[float] = frozenset(),
                         method: str = "cvodes", rtol: float = 1e-10, atol: float = 1e-10, step: float = 1e-4
                         ) -> ca.Function:
     """The CasADi function ``(x0, inputs[, parameters]) -> states`` on ``grid`` (states at every
     grid time, inputs one column per grid interval). ``breaks`` are the grid times at which an
     input may switch."""
-    if method == "cvodes":
-        return _cvodes_function(model, grid, breaks, rtol, atol)
-    if method == "rk4":
-        if step <= 0:
-            raise ModelError(f"rk4 step must be positive, got {step}")
-        return _rk4_function(model, grid, step)
-    raise ModelError(f"unknown integration method '{method}'; choose 'cvodes' or 'rk4'")
+    return integrator(method).build(model, grid, breaks, rtol, atol, step)
 
 
 def simulate(model: CompiledModel, duration: float, output_step: float, x0=None,
@@ -353,8 +396,9 @@ def simulate_batch(model: CompiledModel, duration: float, output_step: float, x0
         raise ModelError(f"initial states need {model.n_states} columns, got {states0.shape[1]}")
     _check_finite("initial state", model.state_names, states0)
     input_blocks = [_input_matrix(model, s, grid) for s in repeat(schedules)]
-    if c_code and method != "rk4":
-        raise ModelError("c_code needs method='rk4' (CasADi cannot generate C for CVODES)")
+    if c_code and not integrator(method).c_code:
+        capable = " or ".join(f"method={k!r}" for k, v in INTEGRATORS.items() if v.c_code)
+        raise ModelError(f"c_code needs {capable} (CasADi cannot generate C for {method})")
     cache = _CACHE.setdefault(model, {})
     key = (tuple(grid.tolist()), tuple(sorted(breaks)), method, rtol, atol, step, c_code)
     if key not in cache:
