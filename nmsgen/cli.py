@@ -56,10 +56,7 @@ def _assignment(text: str) -> tuple[str, str]:
 
 
 def _number(name: str, text: str) -> float:
-    try:
-        number = float(text)
-    except ValueError:
-        raise NmsgenError(f"{name}: {text!r} is not a number") from None
+    number = _any_number(name, text)
     if not math.isfinite(number):
         raise NmsgenError(f"{name}: {text!r} is not a finite number")
     return number
