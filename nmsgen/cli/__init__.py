@@ -14,12 +14,27 @@ from .options import Parser, one_line, parse_knockout
 __all__ = ["main", "parse_knockout", "parser"]
 
 
-def parser() -> argparse.ArgumentParser:
+#: The command modules, in the order of ``nmsgen --help``.
+GROUPS = (model, simulate, analyses, osim, optimize, sweep, studies)
+
+
+def parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser of ``nmsgen``: every command listed, with the options of ``command`` only (of
+    every command when ``None``), so that parsing one command imports what that command needs."""
     main = Parser(prog="nmsgen", description=__doc__)
     commands = main.add_subparsers(dest="command", required=True)
-    for group in (model, simulate, analyses, osim, optimize, sweep, studies):  # the order of --help
-        group.add_commands(commands)
+    for group in GROUPS:
+        for entry in group.COMMANDS:
+            subparser = commands.add_parser(entry.name, help=entry.help)
+            if command is None or command == entry.name:
+                entry.arguments(subparser)
     return main
+
+
+def _command_word(argv: Sequence[str]) -> str:
+    """The command named by ``argv`` (its first word that is not an option; '' if none): the only
+    one whose options need building, since ``nmsgen`` itself takes no option but --help."""
+    return next((word for word in argv if not word.startswith("-")), "")
 
 
 def _exit_on_terminate(signum, frame) -> None:
@@ -28,7 +43,8 @@ def _exit_on_terminate(signum, frame) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = parser(_command_word(argv)).parse_args(argv)
     in_main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _exit_on_terminate) if in_main_thread else None
     try:

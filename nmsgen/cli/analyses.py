@@ -4,10 +4,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
-
 from ..errors import NmsgenError
-from .options import add_force_option, check_figure_targets, state_and_parameters
+from .options import Command, add_force_option, check_figure_targets, state_and_parameters
 
 
 def _induced(args: argparse.Namespace) -> None:
@@ -43,6 +41,8 @@ MAX_SWEEP_POINTS = 100_000
 
 
 def _moment_arms(args: argparse.Namespace) -> None:
+    import numpy as np
+
     from ..analyses.moment_arms import sweep
     from ..pipeline import build
     from ..studies.moment_arms import figure_sweep
@@ -66,10 +66,8 @@ def _moment_arms(args: argparse.Namespace) -> None:
         print(Path(args.output) / saved.name)
 
 
-def add_commands(commands) -> None:
-    """Add this module's commands to ``commands`` (the subparsers of ``nmsgen``)."""
-    induced = commands.add_parser("induced-accelerations",
-                                  help="accelerations each muscle, gravity, velocity and input induces at a state")
+def _induced_accelerations_arguments(induced: argparse.ArgumentParser) -> None:
+    """The options of ``nmsgen induced-accelerations``."""
     induced.add_argument("spec")
     induced.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                          help="a parameter or the state's joint angle/speed (knee.angle=0.3)")
@@ -77,7 +75,9 @@ def add_commands(commands) -> None:
     add_force_option(induced)
     induced.set_defaults(run=_induced)
 
-    arms = commands.add_parser("moment-arms", help="a muscle's moment arms about every axis it crosses, swept over a joint")
+
+def _moment_arms_arguments(arms: argparse.ArgumentParser) -> None:
+    """The options of ``nmsgen moment-arms``."""
     arms.add_argument("spec")
     arms.add_argument("--muscle", required=True)
     arms.add_argument("--joint", required=True, help="the joint coordinate to sweep over its range of motion")
@@ -85,3 +85,12 @@ def add_commands(commands) -> None:
     arms.add_argument("-o", "--output", help="directory for a figure (PNG, SVG)")
     add_force_option(arms)
     arms.set_defaults(run=_moment_arms)
+
+
+#: This module's commands, in the order of ``nmsgen --help``.
+COMMANDS = (
+    Command(name="induced-accelerations", help="accelerations each muscle, gravity, velocity and input induces at a state",
+            arguments=_induced_accelerations_arguments),
+    Command(name="moment-arms", help="a muscle's moment arms about every axis it crosses, swept over a joint",
+            arguments=_moment_arms_arguments),
+)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from .options import add_force_option
+from .options import Command, add_force_option
 
 
 def _derive(args: argparse.Namespace) -> None:
@@ -38,14 +38,15 @@ def _generate(args: argparse.Namespace) -> None:
     print(path)
 
 
-def add_commands(commands) -> None:
-    """Add this module's commands to ``commands`` (the subparsers of ``nmsgen``)."""
-    derive = commands.add_parser("derive", help="print the derived equations of a spec")
+def _derive_arguments(derive: argparse.ArgumentParser) -> None:
+    """The options of ``nmsgen derive``."""
     derive.add_argument("spec")
     derive.add_argument("--latex", action="store_true", help="print M u' = f as LaTeX")
     derive.set_defaults(run=_derive)
 
-    generate = commands.add_parser("generate", help="write the generated module of a spec")
+
+def _generate_arguments(generate: argparse.ArgumentParser) -> None:
+    """The options of ``nmsgen generate``."""
     generate.add_argument("spec")
     generate.add_argument("-o", "--output", default=".", help="directory (default: current)")
     generate.add_argument("--forward-dynamics", default="auto", choices=("auto", "aba", "mass_matrix"),
@@ -53,3 +54,12 @@ def add_commands(commands) -> None:
                                "model size (auto, the default)")
     add_force_option(generate)
     generate.set_defaults(run=_generate)
+
+
+#: This module's commands, in the order of ``nmsgen --help``.
+COMMANDS = (
+    Command(name="derive", help="print the derived equations of a spec",
+            arguments=_derive_arguments),
+    Command(name="generate", help="write the generated module of a spec",
+            arguments=_generate_arguments),
+)

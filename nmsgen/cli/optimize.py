@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import ModelError, NmsgenError
-from .options import add_force_option
+from .options import Command, add_force_option
 
 
 def _optimize(args: argparse.Namespace) -> None:
@@ -29,10 +29,16 @@ def _optimize(args: argparse.Namespace) -> None:
         raise NmsgenError(f"optimize: IPOPT did not converge ({solution.status}); the files hold its last iterate")
 
 
-def add_commands(commands) -> None:
-    """Add this module's commands to ``commands`` (the subparsers of ``nmsgen``)."""
-    optimize = commands.add_parser("optimize", help="solve an optimal control problem file (direct collocation, IPOPT)")
+def _optimize_arguments(optimize: argparse.ArgumentParser) -> None:
+    """The options of ``nmsgen optimize``."""
     optimize.add_argument("problem", help="problem file (TOML)")
     optimize.add_argument("-o", "--output", required=True, help="directory for the solution's files")
     add_force_option(optimize)
     optimize.set_defaults(run=_optimize)
+
+
+#: This module's commands, in the order of ``nmsgen --help``.
+COMMANDS = (
+    Command(name="optimize", help="solve an optimal control problem file (direct collocation, IPOPT)",
+            arguments=_optimize_arguments),
+)

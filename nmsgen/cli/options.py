@@ -6,7 +6,9 @@ import argparse
 import difflib
 import math
 import re
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 from ..errors import NmsgenError, ValueRuleError
 
@@ -212,3 +214,15 @@ class Parser(argparse.ArgumentParser):
 def one_line(message: str) -> str:
     """``message`` with control characters (a newline in a name given on the command line) escaped."""
     return re.sub(r"[\x00-\x1f\x7f]", lambda match: repr(match.group())[1:-1], message)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Command:
+    """A command of ``nmsgen``: its ``name``, its one-line ``help`` (listed by ``nmsgen --help``) and
+    ``arguments(parser)``, which adds its options and ``run`` to its parser. ``arguments`` runs only
+    for the command given on the command line, so that what it imports (CasADi, SymPy, the studies)
+    is not loaded for another command or for ``nmsgen --help``."""
+
+    name: str
+    help: str
+    arguments: Callable[[argparse.ArgumentParser], None]

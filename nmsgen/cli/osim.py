@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .options import add_force_option, one_line
+from .options import Command, add_force_option, one_line
 
 
 def _import_osim(args: argparse.Namespace) -> None:
@@ -24,12 +24,18 @@ def _import_osim(args: argparse.Namespace) -> None:
     print(args.output)
 
 
-def add_commands(commands) -> None:
-    """Add this module's commands to ``commands`` (the subparsers of ``nmsgen``)."""
-    importer = commands.add_parser("import-osim", help="write a spec (TOML) from an OpenSim 4.x model file")
+def _import_osim_arguments(importer: argparse.ArgumentParser) -> None:
+    """The options of ``nmsgen import-osim``."""
     importer.add_argument("model", help="the .osim file")
     importer.add_argument("-o", "--output", required=True, help="the spec file to write")
     importer.add_argument("--skeleton", action="store_true", help="bodies and joints only: leave out muscles and "
                                                                   "other forces")
     add_force_option(importer)
     importer.set_defaults(run=_import_osim)
+
+
+#: This module's commands, in the order of ``nmsgen --help``.
+COMMANDS = (
+    Command(name="import-osim", help="write a spec (TOML) from an OpenSim 4.x model file",
+            arguments=_import_osim_arguments),
+)

@@ -7,10 +7,9 @@ import math
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from ..errors import ModelError, NmsgenError
 from .options import (
+    Command,
     add_force_option,
     add_knockout_options,
     check_simulate_options,
@@ -112,6 +111,8 @@ MAX_FPS = 1000.0
 
 
 def _animate(args: argparse.Namespace) -> None:
+    import numpy as np
+
     from ..exporters.animation import check_frames, gif_bytes, html_text, view_direction
     from ..exporters.csv_file import read_table
     from ..exporters.stick_figure import figure_spec, stick_figure
@@ -153,11 +154,10 @@ def _animate(args: argparse.Namespace) -> None:
     print(f"wrote {output} ({len(time_values)} frames)")
 
 
-def add_commands(commands) -> None:
-    """Add this module's commands to ``commands`` (the subparsers of ``nmsgen``)."""
+def _simulate_arguments(simulate: argparse.ArgumentParser) -> None:
+    """The options of ``nmsgen simulate``."""
     from ..simulate import INTEGRATORS
 
-    simulate = commands.add_parser("simulate", help="simulate a spec and write a CSV")
     simulate.add_argument("spec")
     simulate.add_argument("--duration", type=float, required=True, help="s")
     simulate.add_argument("--output-step", type=float, required=True, help="s")
@@ -182,15 +182,17 @@ def add_commands(commands) -> None:
     add_knockout_options(simulate)
     simulate.set_defaults(run=_simulate)
 
-    mjcf = commands.add_parser("export-mjcf", help="write the model as MuJoCo MJCF (bodies, hinges, inertias, "
-                                                   "sites, muscle paths as tendons)")
+
+def _export_mjcf_arguments(mjcf: argparse.ArgumentParser) -> None:
+    """The options of ``nmsgen export-mjcf``."""
     mjcf.add_argument("spec")
     mjcf.add_argument("-o", "--output", required=True, help="the MJCF file (model.xml)")
     add_force_option(mjcf)
     mjcf.set_defaults(run=_export_mjcf)
 
-    animate = commands.add_parser("animate", help="a run as a stick figure with its muscles coloured by force "
-                                                  "(HTML with a time slider, or GIF)")
+
+def _animate_arguments(animate: argparse.ArgumentParser) -> None:
+    """The options of ``nmsgen animate``."""
     animate.add_argument("spec")
     animate.add_argument("run_csv", metavar="RUN.csv", help="the CSV of nmsgen simulate")
     animate.add_argument("-o", "--output", required=True, help="NAME.html or NAME.gif")
@@ -199,3 +201,16 @@ def add_commands(commands) -> None:
     animate.add_argument("--fps", type=float, default=25.0, help="frames per second of the playback (default 25)")
     add_force_option(animate)
     animate.set_defaults(run=_animate)
+
+
+#: This module's commands, in the order of ``nmsgen --help``.
+COMMANDS = (
+    Command(name="simulate", help="simulate a spec and write a CSV",
+            arguments=_simulate_arguments),
+    Command(name="export-mjcf", help="write the model as MuJoCo MJCF (bodies, hinges, inertias, "
+                                     "sites, muscle paths as tendons)",
+            arguments=_export_mjcf_arguments),
+    Command(name="animate", help="a run as a stick figure with its muscles coloured by force "
+                                 "(HTML with a time slider, or GIF)",
+            arguments=_animate_arguments),
+)

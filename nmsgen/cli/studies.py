@@ -6,7 +6,7 @@ import time
 from pathlib import Path
 
 from ..errors import NmsgenError
-from .options import add_force_option, add_knockout_options, knockout_transform
+from .options import Command, add_force_option, add_knockout_options, knockout_transform
 
 
 def _study(name: str):
@@ -44,11 +44,10 @@ def _reproduce(args: argparse.Namespace) -> None:
     print(f"wrote {report} ({time.perf_counter() - start:.1f} s)")
 
 
-def add_commands(commands) -> None:
-    """Add this module's commands to ``commands`` (the subparsers of ``nmsgen``)."""
+def _reproduce_arguments(reproduce: argparse.ArgumentParser) -> None:
+    """The options of ``nmsgen reproduce``."""
     from ..studies.registry import STUDIES
 
-    reproduce = commands.add_parser("reproduce", help="reproduce one of the chapter's studies")
     reproduce.add_argument("study", choices=list(STUDIES),
                            help="; ".join(f"{s.name}: {s.description}" for s in STUDIES.values()))
     reproduce.add_argument("-o", "--output", default="out",
@@ -57,3 +56,10 @@ def add_commands(commands) -> None:
     add_knockout_options(reproduce)
     reproduce.add_argument("--quick", action="store_true", help="a reduced run, for tests (preflex-design)")
     reproduce.set_defaults(run=_reproduce)
+
+
+#: This module's commands, in the order of ``nmsgen --help``.
+COMMANDS = (
+    Command(name="reproduce", help="reproduce one of the chapter's studies",
+            arguments=_reproduce_arguments),
+)

@@ -6,7 +6,7 @@ import dataclasses
 from pathlib import Path
 
 from ..errors import NmsgenError
-from .options import check_simulate_options, parse_inputs
+from .options import Command, check_simulate_options, parse_inputs
 
 
 def _sweep_table(args: argparse.Namespace):
@@ -58,11 +58,10 @@ def _sweep(args: argparse.Namespace) -> None:
           f"{where}, {result.chunks_skipped} already complete ({result.seconds:.1f} s)")
 
 
-def add_commands(commands) -> None:
-    """Add this module's commands to ``commands`` (the subparsers of ``nmsgen``)."""
+def _sweep_arguments(sweep: argparse.ArgumentParser) -> None:
+    """The options of ``nmsgen sweep``."""
     from ..simulate import INTEGRATORS
 
-    sweep = commands.add_parser("sweep", help="simulations over a grid or samples of parameters, on Dask, into Zarr")
     sweep.add_argument("spec")
     sweep.add_argument("--grid", action="append", default=[], metavar="NAME=START:STOP:COUNT",
                        help="a parameter's evenly spaced values; several --grid give every combination")
@@ -86,3 +85,10 @@ def add_commands(commands) -> None:
     sweep.add_argument("--chunk-size", type=int, default=1000, metavar="K", help="runs per task (default 1000)")
     sweep.add_argument("--force", action="store_true", help="replace another sweep's results in the directory")
     sweep.set_defaults(run=_sweep)
+
+
+#: This module's commands, in the order of ``nmsgen --help``.
+COMMANDS = (
+    Command(name="sweep", help="simulations over a grid or samples of parameters, on Dask, into Zarr",
+            arguments=_sweep_arguments),
+)

@@ -33,7 +33,7 @@ STAGES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("exporters", ("nmsgen.exporters",)),
     ("sweeps", ("nmsgen.sweeps",)),
     ("studies", ("nmsgen.studies",)),
-    ("cli", ("nmsgen.cli",)),
+    ("cli", ("nmsgen.cli", "nmsgen.__main__")),
     ("api", ("nmsgen",)),
 )
 
