@@ -29,6 +29,7 @@ import numpy as np
 from .compiled import CompiledModel
 from .errors import ModelError
 from .simulate import BatchTrajectory, Schedule, Trajectory, check_request, output_times
+from .stepping import rk4_step
 
 #: The most values the history buffer may hold (states and their derivatives at every step of
 #: every run; 8 bytes each, twice): about 1.6 GB.
@@ -83,15 +84,10 @@ def rk4_delayed(rate: DelayedRate, x0: np.ndarray, lags: Sequence[int], step: fl
 
     for n in range(steps):
         x = states[n]
-        k1 = rate(n, 0.0, x, delayed(n, 0.0))
-        starts[n] = k1
-        k2 = rate(n, 0.5, x + 0.5 * step * k1, delayed(n, 0.5))
-        k3 = rate(n, 0.5, x + 0.5 * step * k2, delayed(n, 0.5))
-        end_delayed = delayed(n, 1.0)
-        k4 = rate(n, 1.0, x + step * k3, end_delayed)
-        states[n + 1] = x + step / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        starts[n] = rate(n, 0.0, x, delayed(n, 0.0))  # k1, before the stages that may interpolate with it
+        states[n + 1] = rk4_step(lambda c, y: rate(n, c, y, delayed(n, c)), x, step, k1=starts[n])
         if n in changed:
-            ends[n] = rate(n, 1.0, states[n + 1], end_delayed)
+            ends[n] = rate(n, 1.0, states[n + 1], delayed(n, 1.0))
         if not np.all(np.isfinite(states[n + 1])):
             raise ModelError(f"the delayed integration is not finite after t = {(n + 1) * step:g} s; "
                              "use a smaller step (a stiff model) or check the reflex gains")

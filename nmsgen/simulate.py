@@ -33,6 +33,7 @@ import numpy as np
 
 from .compiled import CompiledModel
 from .errors import ModelError, SimulationError
+from .stepping import rk4_step
 
 Schedule = Mapping[str, Union[float, Sequence[tuple[float, float]]]]
 
@@ -320,11 +321,8 @@ def _rk4_step(model: CompiledModel) -> ca.Function:
     r = symbol.sym("r", len(model.inputs))
     h = symbol.sym("h")
     extra = [symbol.sym("p", len(model.parameters))] if model.takes_parameters else []
-    k1 = dynamics(x, r, *extra)
-    k2 = dynamics(x + h / 2 * k1, r, *extra)
-    k3 = dynamics(x + h / 2 * k2, r, *extra)
-    k4 = dynamics(x + h * k3, r, *extra)
-    return ca.Function("rk4_step", [x, r, *extra, h], [x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+    step = rk4_step(lambda c, y: dynamics(y, r, *extra), x, h)
+    return ca.Function("rk4_step", [x, r, *extra, h], [step])
 
 
 def _rk4_function(model: CompiledModel, grid: np.ndarray, step: float) -> ca.Function:

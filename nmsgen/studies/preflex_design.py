@@ -43,6 +43,7 @@ from ..models import bundled_spec
 from ..muscle import components
 from ..pipeline import build
 from ..spec import load_spec, with_muscle_properties
+from ..stepping import rk4_step
 from . import preflex
 
 MUSCLES = preflex.FLEXORS + preflex.EXTENSORS
@@ -124,11 +125,7 @@ def _simulation(model: CompiledModel, step: float | None) -> ca.Function:
     forced_steps, total_steps = round(preflex.RECOIL_DURATION / step), round(preflex.DURATION / step)
     if abs(forced_steps * step - preflex.RECOIL_DURATION) > 1e-12 or abs(total_steps * step - preflex.DURATION) > 1e-12:
         raise ModelError(f"preflex design: the RK4 step {step:g} s must divide 10 ms and 100 ms")
-    k1 = f(x, r, p)
-    k2 = f(x + step / 2 * k1, r, p)
-    k3 = f(x + step / 2 * k2, r, p)
-    k4 = f(x + step * k3, r, p)
-    rk4 = ca.Function("rk4", [x, r, p], [x + step / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+    rk4 = ca.Function("rk4", [x, r, p], [rk4_step(lambda c, y: f(y, r, p), x, step)])
     forced, free = rk4.fold(forced_steps), rk4.fold(total_steps - forced_steps)
     return ca.Function("simulate", [xm, rm, pm], [free(forced(xm, rm, pm), zero, pm)])
 

@@ -28,7 +28,7 @@ STAGES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("compiled", ("nmsgen.compiled",)),
     ("ccode", ("nmsgen.ccode",)),
     ("pipeline", ("nmsgen.pipeline",)),
-    ("simulate", ("nmsgen.simulate", "nmsgen.delayed")),
+    ("simulate", ("nmsgen.simulate", "nmsgen.delayed", "nmsgen.stepping")),
     ("analyses", ("nmsgen.analyses", "nmsgen.optimal")),
     ("exporters", ("nmsgen.exporters",)),
     ("sweeps", ("nmsgen.sweeps",)),
