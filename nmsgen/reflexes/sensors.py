@@ -1,8 +1,8 @@
 """Proprioceptive sensors of a muscle as SymPy expressions: firing rates (imp/s) that become the
 muscle's outputs ``Ia``, ``II``, ``Ib`` in the generated code.
 
-Models (a new one = a function and an entry in :data:`SENSORS`; its name in
-:data:`nmsgen.spec.reflexes.AFFERENTS`):
+Models (a new one = a function here and its entry in :data:`nmsgen.reflexes.afferents.AFFERENTS`,
+from which :data:`SENSORS` is made):
 
 * ``Ia`` (spindle primary), Prochazka's power-law model (Prochazka & Gorassini 1998, J Physiol
   507:277–291: the best fits were power laws of velocity with exponent 0.5–0.6 plus small length
@@ -31,6 +31,7 @@ import sympy
 
 from ..muscle.assembly import Context, MusculotendonModel
 from ..muscle.outputs import Output
+from .afferents import AFFERENTS
 
 MM = 1000  # mm per m: Prochazka's coefficients are per mm and per mm/s
 
@@ -87,17 +88,14 @@ def tendon_organ(m: SensedMuscle, k: Callable[[str, str, float], sympy.Symbol]) 
     return c["rate_scale"] * sympy.log(1 + sympy.Max(m.force, 0) / c["force_scale"])
 
 
-#: Sensor models by afferent name.
-SENSORS: Mapping[str, SensorModel] = MappingProxyType({
-    "Ia": spindle_primary, "II": spindle_secondary, "Ib": tendon_organ,
-})
+_MODELS = {model.__name__: model for model in (spindle_primary, spindle_secondary, tendon_organ)}
+
+#: Sensor models by afferent name (each afferent's ``model`` of :data:`~nmsgen.reflexes.afferents.AFFERENTS`).
+SENSORS: Mapping[str, SensorModel] = MappingProxyType({name: _MODELS[a.model] for name, a in AFFERENTS.items()})
 
 #: The output of each afferent: name, unit, meaning.
 SENSOR_OUTPUTS: Mapping[str, Output] = MappingProxyType({
-    "Ia": Output("Ia", "imp/s", "spindle primary (group Ia) firing rate, Prochazka's power law"),
-    "II": Output("II", "imp/s", "spindle secondary (group II) firing rate, Prochazka's linear model"),
-    "Ib": Output("Ib", "imp/s", "Golgi tendon organ (group Ib) firing rate, Lin & Crago's log model"),
-})
+    name: Output(name, "imp/s", a.meaning) for name, a in AFFERENTS.items()})
 
 
 def with_sensors(model: MusculotendonModel, afferents: tuple[str, ...], context: Context) -> MusculotendonModel:
@@ -108,7 +106,7 @@ def with_sensors(model: MusculotendonModel, afferents: tuple[str, ...], context:
     name, outputs = model.name, model.outputs
     at_start = {state: sympy.Float(value) for state, value in zip(model.states, model.initial)}
     initial_length = context.at_initial_state(sympy.sympify(outputs["fascicle_length"]).xreplace(at_start))
-    spindles = [a for a in afferents if a != "Ib"]
+    spindles = [a for a in afferents if not AFFERENTS[a].reads_tendon]
     fusimotor = context.symbol(f"{name}.fusimotor", r"\gamma", name) if spindles else sympy.S.Zero
     sensed = SensedMuscle(name, outputs["fascicle_length"], outputs["fascicle_velocity"],
                           outputs.get("activation", sympy.S.Zero), outputs["force"],

@@ -16,11 +16,10 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 from ..errors import SpecError
+from ..reflexes.afferents import AFFERENTS
 from .checks import Checker, shown, subfield
 from .records import Activation, Muscle, Spec
 
-#: The afferents a muscle provides (nmsgen.reflexes.sensors has one model for each).
-AFFERENTS = ("Ia", "II", "Ib")
 #: Activation kinds whose input a reflex can drive: the excitation (first-order) or firing rate.
 DRIVEN_ACTIVATIONS = {"first_order": "excitation", "virtual_muscle": "firing_rate"}
 KINDS = ("homonymous", "heteronymous", "reciprocal")
@@ -73,7 +72,8 @@ def _reflex(v: Checker, item: Any, field: str, index: int, muscles: dict[str, Mu
     afferent = v.string(entry["afferent"], subfield(field, "afferent"))
     muscle, _, kind_of_afferent = afferent.rpartition(".")
     if kind_of_afferent not in AFFERENTS or not muscle:
-        raise v.fail(subfield(field, "afferent"), f"must be '<muscle>.Ia', '<muscle>.II' or '<muscle>.Ib', "
+        choices = _either([f"'<muscle>.{name}'" for name in AFFERENTS])
+        raise v.fail(subfield(field, "afferent"), f"must be {choices}, "
                                                   f"got {shown(afferent)}")
     for role, name in (("afferent", muscle), ("target", entry["target"])):
         name = v.identifier(name, subfield(field, role))
@@ -85,9 +85,10 @@ def _reflex(v: Checker, item: Any, field: str, index: int, muscles: dict[str, Mu
     if len(sensed.fibers) != 1:
         raise v.fail(subfield(field, "afferent"), f"muscle '{muscle}' has {len(sensed.fibers)} fiber populations; "
                                                   "its afferents need one activation (a single population)")
-    if kind_of_afferent == "Ib" and sensed.tendon == "none":
+    if AFFERENTS[kind_of_afferent].reads_tendon and sensed.tendon == "none":
+        spindle = [name for name, a in AFFERENTS.items() if not a.reads_tendon]
         raise v.fail(subfield(field, "afferent"), f"muscle '{muscle}' has no tendon (tendon = \"none\"), so no "
-                                                  "Golgi tendon organ: give it a tendon or use Ia or II")
+                                                  f"Golgi tendon organ: give it a tendon or use {_either(spindle)}")
     if len(target.fibers) != 1 or target.fibers[0].activation.kind not in DRIVEN_ACTIVATIONS:
         kinds = ", ".join(sorted({f.activation.kind for f in target.fibers}))
         raise v.fail(subfield(field, "target"), f"muscle '{target.name}' has {kinds} activation; a reflex drives "
@@ -122,6 +123,11 @@ def _reflex(v: Checker, item: Any, field: str, index: int, muscles: dict[str, Mu
     return Reflex(name=name, muscle=muscle, afferent=kind_of_afferent, target=target.name, gain=gain,
                   delay=delay_ms / 1000.0, threshold=threshold, kind=kind,
                   source=v.string(entry.get("source", ""), subfield(field, "source")))
+
+
+def _either(names: list[str]) -> str:
+    """``a, b or c``."""
+    return ", ".join(names[:-1]) + " or " + names[-1] if len(names) > 1 else names[0]
 
 
 def with_reflexes(spec: Spec, reflexes: tuple[Reflex, ...]) -> Spec:

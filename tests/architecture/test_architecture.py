@@ -21,7 +21,8 @@ PACKAGE_ROOT = Path(__file__).resolve().parents[2] / "nmsgen"
 STAGES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("helpers", ("nmsgen.errors", "nmsgen.conventions", "nmsgen.parameters", "nmsgen.version",
                  "nmsgen.models", "nmsgen.output_files", "nmsgen.muscle.parameter_sets",
-                 "nmsgen.muscle.registry")),  # the registry imports nothing of nmsgen (models load by name)
+                 "nmsgen.muscle.registry",  # the registry imports nothing of nmsgen (models load by name)
+                 "nmsgen.reflexes.afferents")),  # the afferents' names, for the spec and the sensors
     ("spec", ("nmsgen.spec", "nmsgen.osim")),  # nmsgen.osim: the .osim importer writes spec text
     ("symbolic", ("nmsgen.symbolic", "nmsgen.muscle", "nmsgen.reflexes")),
     ("codegen", ("nmsgen.codegen",)),
