@@ -7,6 +7,11 @@ already holds exactly the new bytes, or with ``force``. Files are written to a t
 the same directory and renamed into place (``os.replace``), so a reader or a kill never sees half
 a file. A whole run (``reproduce``) is written into a temporary sibling directory and moved into
 place as one, replacing an older nmsgen run only when that run is complete and unedited.
+
+Temporary directories are named after the writer (``.<name>.nmsgen-new-<host>-<pid>-<random>``,
+likewise ``-old-`` and ``.nmsgen-staging-``): one left behind by a writer that was killed
+(SIGKILL cannot be caught) is removed by the next write into the same place once that process is
+gone (:func:`remove_stale`); a previous run it had moved aside is put back first.
 """
 from __future__ import annotations
 
@@ -14,7 +19,9 @@ import contextlib
 import hashlib
 import json
 import os
+import re
 import shutil
+import socket
 import sys
 import tempfile
 from pathlib import Path
@@ -157,7 +164,8 @@ def staged_files(directory: str | Path, option: str = "-o", force: bool = False)
     directory = Path(directory)
     check_directory_target(directory, option, whole_run=False)
     parent = directory if directory.is_dir() else _nearest_existing(directory.parent)
-    staging = Path(tempfile.mkdtemp(prefix=".nmsgen-staging-", dir=parent))
+    remove_stale(parent, "")
+    staging = Path(tempfile.mkdtemp(prefix=_temporary_prefix("", "staging"), dir=parent))
     try:
         yield staging
         publish_files(staging, directory, option, force)
@@ -227,7 +235,8 @@ def staged_run(directory: str | Path, option: str = "-o", force: bool = False) -
     directory = Path(directory)
     check_directory_target(directory, option, whole_run=True, force=force)
     directory.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{directory.name}.nmsgen-new-", dir=directory.parent))
+    remove_stale(directory.parent, directory.name)
+    staging = Path(tempfile.mkdtemp(prefix=_temporary_prefix(directory.name, "new"), dir=directory.parent))
     os.chmod(staging, 0o777 & ~_umask())  # mkdtemp makes it private; the run is an ordinary directory
     try:
         yield staging
@@ -242,7 +251,7 @@ def _swap_in(staging: Path, directory: Path, count: int) -> None:
     if not directory.exists():
         os.rename(staging, directory)
         return
-    old = Path(tempfile.mkdtemp(prefix=f".{directory.name}.nmsgen-old-", dir=directory.parent))
+    old = Path(tempfile.mkdtemp(prefix=_temporary_prefix(directory.name, "old"), dir=directory.parent))
     replaced = sum(1 for p in directory.rglob("*") if p.is_file() and p.name != MANIFEST)
     os.rename(directory, old / directory.name)
     try:
@@ -253,3 +262,43 @@ def _swap_in(staging: Path, directory: Path, count: int) -> None:
     shutil.rmtree(old, ignore_errors=True)
     if replaced:
         _note(f"replaced the previous run in {directory} ({replaced} files) with this one ({count} files)")
+
+
+def _temporary_prefix(name: str, kind: str) -> str:
+    """The start of the name of this process's temporary directory of ``kind`` for the run directory
+    ``name`` (``""`` for staged files); mkdtemp adds a random part."""
+    owner = f"{socket.gethostname()}-{os.getpid()}"
+    return f".{name}.nmsgen-{kind}-{owner}-" if name else f".nmsgen-{kind}-{owner}-"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
+
+
+def remove_stale(parent: Path, name: str) -> list[Path]:
+    """Remove the temporary directories for ``name`` in ``parent`` (``name=""``: staged files)
+    left by writers on this host that are no longer running; a previous run moved aside and not
+    replaced (the writer was killed between the two renames) is first moved back to
+    ``parent / name``. Returns what was removed. Directories of running writers, of other hosts
+    and of older nmsgen versions (no pid in the name) are left alone."""
+    start = re.escape(f".{name}.") + "nmsgen-(new|old)-" if name else r"\.nmsgen-(staging)-"
+    pattern = re.compile(start + re.escape(socket.gethostname()) + r"-(\d+)-[^/]*")
+    removed = []
+    with contextlib.suppress(OSError):
+        for entry in sorted(parent.iterdir()):
+            match = pattern.fullmatch(entry.name)
+            if not match or not entry.is_dir() or entry.is_symlink() or _alive(int(match.group(2))):
+                continue
+            moved_aside = entry / name
+            if match.group(1) == "old" and name and moved_aside.is_dir() and not (parent / name).exists():
+                os.rename(moved_aside, parent / name)
+                _note(f"restored {parent / name}, moved aside by a writer that was killed")
+            shutil.rmtree(entry, ignore_errors=True)
+            removed.append(entry)
+    return removed
