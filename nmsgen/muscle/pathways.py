@@ -26,7 +26,6 @@ import sympy
 
 from ..spec import Muscle
 from ..spec.records import ConditionalPathPoint, MovingPathPoint, PathPoint, WrapCylinder
-from ..symbolic.functions import function_expression
 from .wrapping import Held, Step, rotation_xyz, wrapped_length_function
 
 
@@ -125,6 +124,9 @@ def _point(context: PathContext, name: str, k: int, point: PathPoint) -> sympy.M
     """The world position (m) of path point ``k``: fixed coordinates are parameters, a moving
     point's are its functions of its coordinate."""
     if isinstance(point, MovingPathPoint):
+        # Imported here: nmsgen.symbolic's __init__ loads the derivations, which load the muscle models.
+        from ..symbolic.functions import function_expression
+
         q = context.coordinates[context.joint_index(point.coordinate)]
         return _world(context, point.segment, *(function_expression(f, q) for f in (point.x, point.y, point.z)))
     return _world(context, point.segment, context.parameter(name, f"point_{k}_x", f"x_{k}", point.x),
