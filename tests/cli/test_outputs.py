@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 import nmsgen.studies.zajac_gordon as zajac_gordon
-from nmsgen import cli, output_files
+from nmsgen import output_files
 from nmsgen.cli import main
 from nmsgen.errors import OutputError
 from nmsgen.models import bundled_spec
@@ -125,9 +125,9 @@ def _fake_study(files: dict[str, str]):
 
 def test_reproduce_replaces_an_older_run_and_says_what_it_replaced(tmp_path, capsys, monkeypatch):
     out = tmp_path / "out"
-    monkeypatch.setattr(cli, "_study", lambda name: _fake_study({"report.md": "one\n", "a.png": "1", "old.svg": "x"}))
+    monkeypatch.setattr("nmsgen.cli.studies._study", lambda name: _fake_study({"report.md": "one\n", "a.png": "1", "old.svg": "x"}))
     assert main(["reproduce", "muscle", "-o", str(out)]) == 0
-    monkeypatch.setattr(cli, "_study", lambda name: _fake_study({"report.md": "two\n", "sub/b.png": "2"}))
+    monkeypatch.setattr("nmsgen.cli.studies._study", lambda name: _fake_study({"report.md": "two\n", "sub/b.png": "2"}))
     assert main(["reproduce", "muscle", "-o", str(out)]) == 0
     captured = capsys.readouterr()
     assert f"replaced the previous run in {out} (3 files) with this one (2 files)" in captured.err
@@ -143,7 +143,7 @@ def test_reproduce_replaces_an_older_run_and_says_what_it_replaced(tmp_path, cap
 
 def test_reproduce_refuses_a_directory_with_user_files_unless_forced(tmp_path, capsys, monkeypatch):
     out = tmp_path / "out"
-    monkeypatch.setattr(cli, "_study", lambda name: _fake_study({"report.md": "run\n"}))
+    monkeypatch.setattr("nmsgen.cli.studies._study", lambda name: _fake_study({"report.md": "run\n"}))
     assert main(["reproduce", "muscle", "-o", str(out)]) == 0
     (out / "my_notes.txt").write_text("mine\n")
     assert main(["reproduce", "muscle", "-o", str(out)]) == 2

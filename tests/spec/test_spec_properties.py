@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import nmsgen
-from nmsgen.cli import _state_and_parameters
+from nmsgen.cli.options import state_and_parameters
 from nmsgen.errors import NmsgenError, SpecError
 from nmsgen.models import bundled_spec
 from nmsgen.parameters import parameter_rule
@@ -187,7 +187,7 @@ def arm():
 def test_set_values_are_accepted_exactly_when_the_rule_allows_them(arm, name, value):
     text = f"{name}={value!r}"
     try:
-        state, parameters = _state_and_parameters(arm, [text])
+        state, parameters = state_and_parameters(arm, [text])
     except NmsgenError as error:
         message = str(error)
         assert "\n" not in message
@@ -208,6 +208,6 @@ def test_set_values_are_accepted_exactly_when_the_rule_allows_them(arm, name, va
 @given(st.text(max_size=40))
 def test_any_set_text_is_accepted_or_one_clean_line(arm, text):
     try:
-        _state_and_parameters(arm, [text])
+        state_and_parameters(arm, [text])
     except NmsgenError as error:
         assert "\n" not in str(error) and "\r" not in str(error)

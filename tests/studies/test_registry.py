@@ -81,7 +81,7 @@ def _recording_study(received: dict) -> Study:
 
 def test_reproduce_passes_a_knockout_to_a_study_that_takes_it(tmp_path, monkeypatch, capsys):
     received: dict = {}
-    monkeypatch.setattr(cli, "_study", lambda name: _recording_study(received))
+    monkeypatch.setattr("nmsgen.cli.studies._study", lambda name: _recording_study(received))
     assert main(["reproduce", "preflex", "--knockout", "force_velocity=false", "--remove-muscle", "elbow_flexor",
                  "-o", str(tmp_path / "out")]) == 0
     assert received["results"] == "results"
@@ -92,7 +92,7 @@ def test_reproduce_passes_a_knockout_to_a_study_that_takes_it(tmp_path, monkeypa
 
 def test_reproduce_without_options_passes_none(tmp_path, monkeypatch, capsys):
     received: dict = {}
-    monkeypatch.setattr(cli, "_study", lambda name: _recording_study(received))
+    monkeypatch.setattr("nmsgen.cli.studies._study", lambda name: _recording_study(received))
     assert main(["reproduce", "preflex", "-o", str(tmp_path / "out")]) == 0
     assert received["knockout"] is None
 

@@ -1,0 +1,35 @@
+"""``nmsgen import-osim``: a spec (TOML) from an OpenSim model file."""
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .options import add_force_option, one_line
+
+
+def _import_osim(args: argparse.Namespace) -> None:
+    import warnings
+
+    from ..osim import import_osim
+    from ..output_files import check_file_target, write_file
+
+    check_file_target(args.output, "-o", args.force)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        imported = import_osim(args.model, skeleton=args.skeleton, warn=False)
+    write_file(args.output, imported.text, "-o", args.force)
+    if imported.not_imported:
+        print(f"nmsgen: warning: not imported from {args.model} ({len(imported.not_imported)}, listed in the "
+              f"spec's header): {one_line('; '.join(imported.not_imported))}", file=sys.stderr)
+    print(args.output)
+
+
+def add_commands(commands) -> None:
+    """Add this module's commands to ``commands`` (the subparsers of ``nmsgen``)."""
+    importer = commands.add_parser("import-osim", help="write a spec (TOML) from an OpenSim 4.x model file")
+    importer.add_argument("model", help="the .osim file")
+    importer.add_argument("-o", "--output", required=True, help="the spec file to write")
+    importer.add_argument("--skeleton", action="store_true", help="bodies and joints only: leave out muscles and "
+                                                                  "other forces")
+    add_force_option(importer)
+    importer.set_defaults(run=_import_osim)
