@@ -167,8 +167,9 @@ def test_a_kill_during_reproduce_leaves_the_previous_run_complete(tmp_path, caps
         raise KeyboardInterrupt
 
     monkeypatch.setattr(zajac_gordon, "_figure", killed_while_saving)
-    with pytest.raises(KeyboardInterrupt):
-        main(["reproduce", "zajac-gordon", "-o", str(out)])
+    capsys.readouterr()
+    assert main(["reproduce", "zajac-gordon", "-o", str(out)]) == 130   # Ctrl-C: one line, no traceback
+    assert capsys.readouterr().err == "nmsgen: interrupted\n"
     assert _snapshot(out) == previous
     assert _leftovers(tmp_path) == []
 
@@ -230,3 +231,28 @@ def test_a_real_kill_during_reproduce_leaves_the_previous_run(tmp_path, capsys, 
     assert _snapshot(out) == previous
     if signal_number == signal.SIGTERM:
         assert _leftovers(tmp_path) == []
+
+
+def test_ctrl_c_during_reproduce_is_one_line_and_leaves_the_previous_run(tmp_path):
+    """A real SIGINT (Ctrl-C) while the run is being written: exit 130, one line, no traceback."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "out"
+    assert main(["reproduce", "zajac-gordon", "-o", str(out)]) == 0
+    previous = _snapshot(out)
+    # SIGINT at its default even when the tests run in the background (where the shell ignores it)
+    process = subprocess.Popen([sys.executable, "-m", "nmsgen.cli", "reproduce", "zajac-gordon", "-o", str(out)],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    deadline = time.monotonic() + 120
+    while not list(tmp_path.glob(".out.nmsgen-new-*")) and time.monotonic() < deadline and process.poll() is None:
+        time.sleep(0.01)
+    assert process.poll() is None, "the run ended before it could be interrupted"
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130 and err == "nmsgen: interrupted\n", err
+    assert _snapshot(out) == previous
+    assert _leftovers(tmp_path) == []
