@@ -339,7 +339,11 @@ class _Reader:
     def names(self, value, where: str) -> tuple[str, ...]:
         if not isinstance(value, list):
             raise self.fail(where, f"must be a list of names, got {_shown(value)}")
-        return tuple(self.text(v, f"{where}[{k}]") for k, v in enumerate(value))
+        names = tuple(self.text(v, f"{where}[{k}]") for k, v in enumerate(value))
+        for k, name in enumerate(names):
+            if name in names[:k]:
+                raise self.fail(f"{where}[{k}]", f"{name!r} is listed twice")
+        return names
 
 
 def _shown(value) -> str:
@@ -363,9 +367,11 @@ def read_trajectory_csv(path: Path, file: str, where: str) -> tuple[tuple[str, .
     starting with ``time``, then numbers, times increasing."""
     text = read_text(path, "CSV file", where, file)
     rows = list(csv.reader(io.StringIO(text)))
-    if not rows or not rows[0] or rows[0][0].strip() != "time":
-        raise ProblemError(file, where, f"{path}: the first column must be 'time' (the format nmsgen simulate writes)")
-    header = tuple(c.strip() for c in rows[0][1:])
+    names = [_without_unit(c, path, file, where) for c in rows[0]] if rows else []
+    if not names or names[0] != "time" or rows[0][0].strip() not in ("time", "time[s]"):
+        raise ProblemError(file, where, f"{path}: the first column must be 'time' or 'time[s]' (the format nmsgen "
+                                        f"simulate writes)")
+    header = tuple(names[1:])
     if len(set(header)) != len(header):
         raise ProblemError(file, where, f"{path}: a column name is repeated")
     data = []
@@ -385,6 +391,17 @@ def read_trajectory_csv(path: Path, file: str, where: str) -> tuple[tuple[str, .
     if len(table) < 2 or np.any(np.diff(table[:, 0]) <= 0):
         raise ProblemError(file, where, f"{path}: needs at least two rows with increasing times")
     return header, table
+
+
+def _without_unit(cell: str, path: Path, file: str, where: str) -> str:
+    """A header cell ``name`` or ``name[unit]`` (as ``nmsgen simulate`` writes) -> ``name``; the
+    values must be SI (rad, m, s, N, ...), as nmsgen writes them: degrees are refused."""
+    cell = cell.strip()
+    name, bracket, unit = cell.partition("[")
+    if bracket and "deg" in unit:
+        raise ProblemError(file, where, f"{path}: column {cell!r} is in degrees; give SI units (rad, rad/s) as "
+                                        f"nmsgen simulate writes them")
+    return name.strip() if bracket and unit.endswith("]") else cell
 
 
 def _goal(reader: _Reader, item, k: int, base: Path) -> Goal:

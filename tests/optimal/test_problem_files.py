@@ -80,6 +80,32 @@ def test_tracking_a_simulate_csv(tmp_path, capsys):
         assert angle == pytest.approx(3 * t**2 - 2 * t**3, abs=1e-4)
 
 
+def test_tracking_the_csv_nmsgen_simulate_writes(tmp_path, capsys):
+    """The reference is a run of `nmsgen simulate` (headers with units, time[s], spin.angle[rad]):
+    a constant torque of 1 N m on I = 0.5 kg m² gives θ = t², which the optimum follows."""
+    reference = tmp_path / "run.csv"
+    assert main(["simulate", str(ROTOR), "--duration", "1", "--output-step", "0.01", "--input", "spin.torque=1",
+                 "-o", str(reference)]) == 0
+    assert reference.read_text().startswith("time[s],spin.angle[rad],spin.speed[rad/s],")
+    text = (f'model = "{ROTOR}"\nduration = 1.0\n[mesh]\nintervals = 10\n[initial]\n"spin.angle" = 0.0\n'
+            '"spin.speed" = 0.0\n[bounds]\n"spin.torque" = [-5.0, 5.0]\n[[goals]]\ntype = "tracking"\n'
+            'file = "run.csv"\nweight = 1e4\n[[goals]]\ntype = "effort"\nweight = 1e-6\n')
+    code, _, err = run(tmp_path, text, capsys)
+    assert code == 0, err
+    for line in (tmp_path / "out" / "solution.csv").read_text().splitlines()[1:]:
+        t, angle = (float(v) for v in line.split(",")[:2])
+        assert angle == pytest.approx(t**2, abs=1e-4)
+
+
+def test_a_control_listed_twice_is_refused(tmp_path, capsys):
+    """Listed twice, one input became two independent controls that the dynamics summed: a wrong optimum."""
+    text = GOOD.replace(f'model = "{ROTOR}"', f'model = "{ROTOR}"\ncontrols = ["spin.torque", "spin.torque"]')
+    code, _, err = run(tmp_path, text, capsys)
+    assert code == 2 and err.count("\n") == 1
+    assert "controls[1]: 'spin.torque' is listed twice" in err
+    assert not (tmp_path / "out").exists()
+
+
 HOSTILE = {
     "unknown coordinate": (GOOD.replace('"spin.angle" = 1.0', '"spinn.angle" = 1.0'),
                            "final.spinn.angle: the model has no state or point coordinate 'spinn.angle' "
@@ -126,6 +152,7 @@ def test_hostile_problem_is_one_clear_line(tmp_path, capsys, name):
 
 @pytest.mark.parametrize("csv_text, message", [
     ("t,spin.angle\n0,0\n1,1\n", "the first column must be 'time'"),
+    ("time[s],spin.angle[deg]\n0,0\n1,1\n", "column 'spin.angle\\[deg\\]' is in degrees; give SI units"),
     ("time,spin.angle\n0,0\n1\n", "line 3 has 1 values, the header 2"),
     ("time,spin.angle\n0,0\n0,1\n", "needs at least two rows with increasing times"),
     ("time,spin.angle\n0,zero\n1,1\n", "line 2 is not all numbers"),
