@@ -188,7 +188,23 @@ def _inertia(v: Checker, value: Any, field: str) -> float | tuple[float, ...]:
     if min(xx, yy, zz) <= 0 or xx + yy < zz or yy + zz < xx or zz + xx < yy:
         raise v.fail(field, "the principal moments must be positive and satisfy the triangle inequality "
                             f"(Ixx + Iyy >= Izz, ...), got {xx:g}, {yy:g}, {zz:g}")
+    if len(numbers) == 6 and any(numbers[3:]):
+        _check_principal_moments(v, numbers, field)
     return numbers
+
+
+def _check_principal_moments(v: Checker, numbers: tuple[float, ...], field: str) -> None:
+    """A full tensor's principal moments (its eigenvalues) are positive and satisfy the triangle
+    inequality, as a rigid body's must (rounding allowed: 1e-9 of the trace)."""
+    import numpy as np
+
+    xx, yy, zz, xy, yz, xz = numbers
+    moments = np.linalg.eigvalsh(np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
+    slack = 1e-9 * (xx + yy + zz)
+    if moments[0] <= 0 or moments[0] + moments[1] < moments[2] - slack:
+        raise v.fail(field, "the principal moments (eigenvalues of the tensor) must be positive and satisfy the "
+                            "triangle inequality, got " + ", ".join(f"{m:.4g}" for m in moments)
+                            + ": check the products of inertia Ixy, Iyz, Ixz")
 
 
 def _joint(v: Checker, item: Any, field: str, claim: Claim, segment_names: set[str]) -> Joint:

@@ -81,6 +81,14 @@ BAD = [
     (replace('mass = 1.5', 'mass = -1.5'), "segments[1] (upper).mass", "must be positive"),
     (replace('length = 0.4', 'length = 0'), "segments[1] (upper).length", "must be positive"),
     (replace('inertia = 0.01', 'inertia = -0.01'), "segments[2] (lower).inertia", "must be positive"),
+    # a full tensor whose products make a principal moment negative (eigenvalues of [[0.004, 0, 0.02],
+    # [0, 0.03, 0], [0.02, 0, 0.028]]: -0.00732, 0.03, 0.0393), or break the triangle inequality (0.01, 0.05,
+    # 0.07 from products 0.02: [[0.06, 0.02, 0], [0.02, 0.06, 0], [0, 0, 0.01]] has 0.04, 0.08, 0.01)
+    (replace('inertia = 0.01', 'inertia = [0.004, 0.03, 0.028, 0.0, 0.0, 0.02]'), "segments[2] (lower).inertia",
+     "principal moments (eigenvalues of the tensor) must be positive and satisfy the triangle inequality, "
+     "got -0.007324, 0.03, 0.03932"),
+    (replace('inertia = 0.01', 'inertia = [0.06, 0.06, 0.01, 0.02, 0.0, 0.0]'), "segments[2] (lower).inertia",
+     "got 0.01, 0.04, 0.08: check the products of inertia"),
     (replace('range_deg = [-90, 90]', 'range_deg = [90, -90]'), "joints[0] (hip).range_deg",
      "minimum (90) must be less than maximum (-90)"),
     (replace('initial_angle_deg = 10', 'initial_angle_deg = 120'), "joints[0] (hip).initial_angle",
