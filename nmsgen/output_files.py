@@ -66,6 +66,16 @@ def _replace_atomically(path: Path, data: bytes) -> None:
         raise
 
 
+@contextlib.contextmanager
+def _writing(option: str, path: Path) -> Iterator[None]:
+    """An operating-system error while writing ``path`` (a read-only or full file system, a
+    directory that refuses files) as one :class:`nmsgen.errors.OutputError` naming the option."""
+    try:
+        yield
+    except OSError as error:
+        raise OutputError(f"{option} {path}: cannot write ({error.strerror or error})") from None
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
@@ -119,12 +129,13 @@ def write_file(path: str | Path, data: bytes | str, option: str = "-o", force: b
     path = check_file_target(path, option, force, data)
     existed = path.exists()
     unchanged = existed and path.read_bytes() == data
-    path.parent.mkdir(parents=True, exist_ok=True)
-    if not unchanged:
-        _replace_atomically(path, data)
-    files = read_manifest(path.parent)
-    files[path.name] = hashlib.sha256(data).hexdigest()
-    _write_manifest(path.parent, files)
+    with _writing(option, path):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if not unchanged:
+            _replace_atomically(path, data)
+        files = read_manifest(path.parent)
+        files[path.name] = hashlib.sha256(data).hexdigest()
+        _write_manifest(path.parent, files)
     if unchanged:
         _note(f"{path} is unchanged")
     elif existed:
@@ -138,15 +149,16 @@ def publish_files(staging: Path, directory: str | Path, option: str = "-o", forc
     directory = Path(directory)
     names = sorted(p.name for p in staging.iterdir() if p.is_file())
     targets = [check_file_target(directory / name, option, force) for name in names]
-    directory.mkdir(parents=True, exist_ok=True)
-    files = read_manifest(directory)
-    for name, target in zip(names, targets):
-        existed = target.exists()
-        files[name] = _digest(staging / name)
-        os.replace(staging / name, target)
-        if existed:
-            _note(f"replaced {target}")
-    _write_manifest(directory, files)
+    with _writing(option, directory):
+        directory.mkdir(parents=True, exist_ok=True)
+        files = read_manifest(directory)
+        for name, target in zip(names, targets):
+            existed = target.exists()
+            files[name] = _digest(staging / name)
+            os.replace(staging / name, target)
+            if existed:
+                _note(f"replaced {target}")
+        _write_manifest(directory, files)
     return targets
 
 
@@ -157,7 +169,8 @@ def staged_files(directory: str | Path, option: str = "-o", force: bool = False)
     directory = Path(directory)
     check_directory_target(directory, option, whole_run=False)
     parent = directory if directory.is_dir() else _nearest_existing(directory.parent)
-    staging = Path(tempfile.mkdtemp(prefix=".nmsgen-staging-", dir=parent))
+    with _writing(option, directory):
+        staging = Path(tempfile.mkdtemp(prefix=".nmsgen-staging-", dir=parent))
     try:
         yield staging
         publish_files(staging, directory, option, force)
@@ -226,14 +239,16 @@ def staged_run(directory: str | Path, option: str = "-o", force: bool = False) -
     on an error or a kill the old directory is left as it was and the temporary one removed."""
     directory = Path(directory)
     check_directory_target(directory, option, whole_run=True, force=force)
-    directory.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{directory.name}.nmsgen-new-", dir=directory.parent))
-    os.chmod(staging, 0o777 & ~_umask())  # mkdtemp makes it private; the run is an ordinary directory
+    with _writing(option, directory):
+        directory.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=f".{directory.name}.nmsgen-new-", dir=directory.parent))
+        os.chmod(staging, 0o777 & ~_umask())  # mkdtemp makes it private; the run is an ordinary directory
     try:
         yield staging
         count = _record_run(staging)
         check_directory_target(directory, option, whole_run=True, force=force)  # again: the run took a while
-        _swap_in(staging, directory, count)
+        with _writing(option, directory):
+            _swap_in(staging, directory, count)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
 

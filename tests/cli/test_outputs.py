@@ -34,11 +34,27 @@ def _leftovers(parent: Path) -> list[str]:
 def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path, monkeypatch):
     path = tmp_path / "run.csv"
     output_files.write_file(path, "old\n")
-    monkeypatch.setattr(output_files.os, "replace", lambda *a: (_ for _ in ()).throw(OSError("disk full")))
-    with pytest.raises(OSError, match="disk full"):
+    monkeypatch.setattr(output_files.os, "replace", lambda *a: (_ for _ in ()).throw(OSError(28, "No space left on device")))
+    with pytest.raises(OutputError, match=f"-o {path}: cannot write \\(No space left on device\\)"):
         output_files.write_file(path, "new\n")
     assert path.read_text() == "old\n"
     assert _leftovers(tmp_path) == []
+
+
+@pytest.mark.parametrize("arguments", [
+    ["simulate", ARM, "--duration", "0.1", "--output-step", "0.01", "-o", "{dir}/run.csv"],
+    ["generate", ARM, "-o", "{dir}"],
+    ["moment-arms", ANKLE, "--muscle", "soleus", "--joint", "flexion", "--points", "3", "-o", "{dir}"],
+    ["reproduce", "zajac-gordon", "-o", "{dir}/run"],
+], ids=["simulate", "generate", "moment-arms", "reproduce"])
+def test_a_directory_that_refuses_files_is_one_error_line(capsys, arguments):
+    """/proc passes the permission check (for root, too) but refuses new files: one line, no traceback."""
+    if not Path("/proc/self").is_dir():
+        pytest.skip("no /proc")
+    arguments = [a.format(dir="/proc") for a in arguments]
+    assert main(arguments) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("nmsgen: error: -o /proc") and "cannot write" in err, err
 
 
 def test_the_manifest_records_what_nmsgen_wrote(tmp_path):
