@@ -108,6 +108,15 @@ def open_store(directory: str | Path, sweep: Sweep, model: CompiledModel, force:
     resume = check_directory(directory, sweep, force)
     if resume:
         return Store(directory, zarr.open_group(str(directory / RESULTS), mode="r+")["measure"])
+    try:
+        return _create_store(directory, sweep, model)
+    except OSError as error:  # a read-only or full file system, a directory that refuses files
+        raise SweepError(f"-o {directory}: cannot write ({error.strerror or error})") from None
+
+
+def _create_store(directory: Path, sweep: Sweep, model: CompiledModel) -> Store:
+    import zarr
+
     directory.mkdir(parents=True, exist_ok=True)
     for name in (MANIFEST, RESULTS, COMPLETED):
         path = directory / name

@@ -112,6 +112,15 @@ def test_a_directory_with_other_files_is_refused(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
 
 
+def test_a_directory_that_refuses_files_is_one_sweep_error():
+    """/proc passes os.access for root but refuses new files: a SweepError naming -o, not an OSError."""
+    if not Path("/proc/self").is_dir():
+        pytest.skip("no /proc")
+    sweep = pendulum_sweep()
+    with pytest.raises(SweepError, match="-o /proc/sweep: cannot write"):
+        open_store("/proc/sweep", sweep, sweep_model(sweep))
+
+
 def test_excursion_is_the_tip_distance_from_forward_kinematics(dask_client, tmp_path):
     states_sweep = pendulum_sweep()
     run_sweep(states_sweep, tmp_path / "states", client=dask_client, progress=False)
