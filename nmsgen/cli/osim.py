@@ -21,7 +21,20 @@ def _import_osim(args: argparse.Namespace) -> None:
     if imported.not_imported:
         print(f"nmsgen: warning: not imported from {args.model} ({len(imported.not_imported)}, listed in the "
               f"spec's header): {one_line('; '.join(imported.not_imported))}", file=sys.stderr)
+    _check_it_loads(imported.text, args.model, args.output)
     print(args.output)
+
+
+def _check_it_loads(text: str, model: str, output: str) -> None:
+    """The written spec validates, or one error saying so (it is kept, to be edited)."""
+    from ..errors import NmsgenError, SpecError
+    from ..spec import parse_spec
+
+    try:
+        parse_spec(text, output)
+    except SpecError as error:
+        raise NmsgenError(f"{error} (the spec is written but does not load: correct the element its table's "
+                          f"source names in {model}, or edit {output})") from None
 
 
 def add_commands(commands) -> None:

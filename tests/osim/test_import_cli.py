@@ -50,6 +50,19 @@ def test_bad_file_is_one_error_line(tmp_path, capsys):
     assert not (tmp_path / "x.toml").exists()
 
 
+def test_a_spec_that_would_not_load_is_one_error_line(tmp_path, capsys):
+    """A body of 1e300 kg imports (the file is well formed) but the spec breaks a rule: say so at
+    import, naming the field, instead of exit 0 and an error at the next command."""
+    model = tmp_path / "heavy.osim"
+    model.write_text(t.document(t.body("b", mass=1e300), t.joint("PinJoint", "pin", "ground", "b", t.coordinate("q"))))
+    out = tmp_path / "heavy.toml"
+    assert main(["import-osim", str(model), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"nmsgen: error: {out}: segments[1] (b).mass: mass must be at most")
+    assert "the spec is written but does not load" in err
+    assert "mass = 1e+300" in out.read_text()   # kept, to be edited
+
+
 def test_published_model_imports():
     """gait10dof18musc (CC BY 3.0): splines, conditional and moving points, welds, Millard muscles."""
     with pytest.warns(OsimImportWarning, match="minimum_activation"):
