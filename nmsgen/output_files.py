@@ -96,6 +96,10 @@ def _check_parent(path: Path, option: str) -> None:
         raise OutputError(f"{option} {path}: {existing} is not a directory")
     if not os.access(existing, os.W_OK | os.X_OK):
         raise OutputError(f"{option} {path}: cannot write in {existing} (permission denied)")
+    try:  # access() passes where a file cannot be made (/proc, for root too): try one, before any work
+        tempfile.TemporaryFile(dir=existing).close()
+    except OSError as error:
+        raise OutputError(f"{option} {path}: cannot write in {existing} ({error.strerror or error})") from None
 
 
 def owned_by_nmsgen(path: Path) -> bool:
@@ -169,8 +173,7 @@ def staged_files(directory: str | Path, option: str = "-o", force: bool = False)
     directory = Path(directory)
     check_directory_target(directory, option, whole_run=False)
     parent = directory if directory.is_dir() else _nearest_existing(directory.parent)
-    with _writing(option, directory):
-        staging = Path(tempfile.mkdtemp(prefix=".nmsgen-staging-", dir=parent))
+    staging = Path(tempfile.mkdtemp(prefix=".nmsgen-staging-", dir=parent))
     try:
         yield staging
         publish_files(staging, directory, option, force)
@@ -239,16 +242,14 @@ def staged_run(directory: str | Path, option: str = "-o", force: bool = False) -
     on an error or a kill the old directory is left as it was and the temporary one removed."""
     directory = Path(directory)
     check_directory_target(directory, option, whole_run=True, force=force)
-    with _writing(option, directory):
-        directory.parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=f".{directory.name}.nmsgen-new-", dir=directory.parent))
-        os.chmod(staging, 0o777 & ~_umask())  # mkdtemp makes it private; the run is an ordinary directory
+    directory.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{directory.name}.nmsgen-new-", dir=directory.parent))
+    os.chmod(staging, 0o777 & ~_umask())  # mkdtemp makes it private; the run is an ordinary directory
     try:
         yield staging
         count = _record_run(staging)
         check_directory_target(directory, option, whole_run=True, force=force)  # again: the run took a while
-        with _writing(option, directory):
-            _swap_in(staging, directory, count)
+        _swap_in(staging, directory, count)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
 
