@@ -48,6 +48,9 @@ def _excursion(model: CompiledModel, batch: BatchTrajectory, argument: str | Non
 
 
 def _check_excursion(model: CompiledModel, argument: str | None) -> None:
+    if not argument:
+        raise SweepError(f"--measure excursion: name the point, excursion:POINT; points: "
+                         f"{', '.join(model.points) or 'none'}")
     if argument not in model.points:
         raise SweepError(f"--measure excursion:{argument or ''}: model '{model.name}' has no point {argument!r}; "
                          f"points: {', '.join(model.points) or 'none'}")

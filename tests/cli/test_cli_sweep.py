@@ -49,6 +49,8 @@ def test_sweep_on_an_existing_cluster_then_resumed(dask_client, tmp_path, capsys
      "--workers: sizes a local cluster"),
     (["--grid", "upper.mass=1:2:3", "--measure", "speed"], "--measure speed: unknown measure; choose states"),
     (["--grid", "upper.mass=1:2:3", "--measure", "excursion:hand"], "has no point 'hand'; points: tip"),
+    (["--grid", "upper.mass=1:2:3", "--measure", "excursion"], "--measure excursion: name the point, excursion:POINT; "
+                                                             "points: tip"),
     (["--grid", "upper.mass=1:2:3", "--measure", "states:tip"], "--measure states: takes no argument"),
     (["--grid", "upper.mass=1:2:3", "--input", "shoulder.torq=1"], "has no input 'shoulder.torq' (did you mean"),
     (["--grid", "upper.mass=1:2:3", "--input", "shoulder.torque=nan"], "is not a finite number"),
