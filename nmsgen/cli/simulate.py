@@ -34,6 +34,8 @@ def _simulate(args: argparse.Namespace) -> None:
     compiled = build(spec)
     start, parameters = state_and_parameters(compiled, args.set)
     inputs = parse_inputs(compiled, args.input)
+    for line in _late_switches(inputs, args.duration):
+        print(f"nmsgen: warning: {line}", file=sys.stderr)
     try:
         if spec.reflexes:  # delayed feedback: the delayed RK4 with an exact history (nmsgen.delayed)
             from ..delayed import simulate_with_reflexes
@@ -109,6 +111,18 @@ def _export_mjcf(args: argparse.Namespace) -> None:
 
 #: The largest --fps of ``animate``.
 MAX_FPS = 1000.0
+
+
+def _late_switches(inputs: dict, duration: float) -> list[str]:
+    """One line per --input schedule with a switch at or after the end of the run (it has no effect:
+    a typo in the time, or the wrong unit, ms for s)."""
+    lines = []
+    for name, schedule in inputs.items():
+        late = [t for t, _ in schedule if t >= duration] if isinstance(schedule, list) else []
+        if late:
+            lines.append(f"--input {name}: its switch at {late[0]:g} s is at or after the end of the run "
+                         f"({duration:g} s) and has no effect")
+    return lines
 
 
 def _animate(args: argparse.Namespace) -> None:

@@ -140,3 +140,13 @@ def test_an_integrator_failure_is_one_line_without_the_casadi_dump(tmp_path):
     assert len(lines) == 1 and lines[0].startswith("nmsgen: error: the integration (CVODES) failed: CV_CONV_FAILURE")
     assert "path length" in lines[0] and "Input 2 (p)" not in run.stderr
     assert not (tmp_path / "run.csv").exists()
+
+
+def test_simulate_warns_about_an_input_switch_after_the_end(tmp_path, capsys):
+    """--input recoil.x=0:-2000,10:0 (10 s meant as 10 ms) keeps the force on for the whole 0.1-s run: say so."""
+    out = tmp_path / "run.csv"
+    assert main(["simulate", ARM, "--duration", "0.1", "--output-step", "0.01", "--input", "recoil.x=0:-2000,10:0",
+                 "-o", str(out)]) == 0
+    warnings = [line for line in capsys.readouterr().err.splitlines() if "--input" in line]
+    assert warnings == ["nmsgen: warning: --input recoil.x: its switch at 10 s is at or after the end of the run "
+                        "(0.1 s) and has no effect"]
