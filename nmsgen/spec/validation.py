@@ -51,6 +51,7 @@ def validate_spec(data: dict, file: str) -> Spec:
     model = v.table(data["model"], "model", {"name"}, {"description", "gravity", "source"})
     name = _model_name(v, model["name"], "model.name")
     description = v.string(model.get("description", ""), "model.description")
+    v.string(model.get("source", ""), "model.source")  # text, as every table's source (not stored)
     gravity = v.number(model.get("gravity", STANDARD_GRAVITY), "model.gravity")
     if gravity < 0:
         raise v.fail("model.gravity", f"is a magnitude along -y and must be >= 0, got {gravity:g}")

@@ -75,6 +75,7 @@ def replace(old: str, new: str) -> str:
 BAD = [
     # (spec text, field named in the error, words of the problem)
     (replace('length = 0.4', 'lenght = 0.4'), "segments[1] (upper).lenght", "did you mean 'length'"),
+    (replace('name = "two_link"', 'name = "two_link"\nsource = 3'), "model.source", "must be a string"),
     (replace('mass = 1.5\n', ''), "segments[1] (upper).mass", "missing required field"),
     (replace('name = "hip"\n', ''), "joints[0].name", "missing required field"),
     (replace('mass = 1.5', 'mass = "heavy"'), "segments[1] (upper).mass", "must be a number"),
