@@ -73,6 +73,16 @@ def _replace_atomically(path: Path, data: bytes) -> None:
         raise
 
 
+@contextlib.contextmanager
+def _writing(option: str, path: Path) -> Iterator[None]:
+    """An operating-system error while writing ``path`` (a read-only or full file system, a
+    directory that refuses files) as one :class:`nmsgen.errors.OutputError` naming the option."""
+    try:
+        yield
+    except OSError as error:
+        raise OutputError(f"{option} {path}: cannot write ({error.strerror or error})") from None
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
@@ -93,6 +103,10 @@ def _check_parent(path: Path, option: str) -> None:
         raise OutputError(f"{option} {path}: {existing} is not a directory")
     if not os.access(existing, os.W_OK | os.X_OK):
         raise OutputError(f"{option} {path}: cannot write in {existing} (permission denied)")
+    try:  # access() passes where a file cannot be made (/proc, for root too): try one, before any work
+        tempfile.TemporaryFile(dir=existing).close()
+    except OSError as error:
+        raise OutputError(f"{option} {path}: cannot write in {existing} ({error.strerror or error})") from None
 
 
 def owned_by_nmsgen(path: Path) -> bool:
@@ -126,12 +140,13 @@ def write_file(path: str | Path, data: bytes | str, option: str = "-o", force: b
     path = check_file_target(path, option, force, data)
     existed = path.exists()
     unchanged = existed and path.read_bytes() == data
-    path.parent.mkdir(parents=True, exist_ok=True)
-    if not unchanged:
-        _replace_atomically(path, data)
-    files = read_manifest(path.parent)
-    files[path.name] = hashlib.sha256(data).hexdigest()
-    _write_manifest(path.parent, files)
+    with _writing(option, path):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if not unchanged:
+            _replace_atomically(path, data)
+        files = read_manifest(path.parent)
+        files[path.name] = hashlib.sha256(data).hexdigest()
+        _write_manifest(path.parent, files)
     if unchanged:
         _note(f"{path} is unchanged")
     elif existed:
@@ -145,15 +160,16 @@ def publish_files(staging: Path, directory: str | Path, option: str = "-o", forc
     directory = Path(directory)
     names = sorted(p.name for p in staging.iterdir() if p.is_file())
     targets = [check_file_target(directory / name, option, force) for name in names]
-    directory.mkdir(parents=True, exist_ok=True)
-    files = read_manifest(directory)
-    for name, target in zip(names, targets):
-        existed = target.exists()
-        files[name] = _digest(staging / name)
-        os.replace(staging / name, target)
-        if existed:
-            _note(f"replaced {target}")
-    _write_manifest(directory, files)
+    with _writing(option, directory):
+        directory.mkdir(parents=True, exist_ok=True)
+        files = read_manifest(directory)
+        for name, target in zip(names, targets):
+            existed = target.exists()
+            files[name] = _digest(staging / name)
+            os.replace(staging / name, target)
+            if existed:
+                _note(f"replaced {target}")
+        _write_manifest(directory, files)
     return targets
 
 
