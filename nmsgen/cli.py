@@ -656,6 +656,12 @@ def parser() -> argparse.ArgumentParser:
     optimize.add_argument("-o", "--output", required=True, help="directory for the solution's files")
     _add_force_option(optimize)
     optimize.set_defaults(run=_optimize)
+    from .comparison import command as compare_opensim
+
+    compare = commands.add_parser("compare-opensim", help="compare the model with OpenSim 4.x itself "
+                                                          "(accelerations, paths, forces, a simulation)")
+    compare_opensim.add_arguments(compare)
+    compare.set_defaults(run=compare_opensim.run)
     sweep = commands.add_parser("sweep", help="simulations over a grid or samples of parameters, on Dask, into Zarr")
     sweep.add_argument("spec")
     sweep.add_argument("--grid", action="append", default=[], metavar="NAME=START:STOP:COUNT",
@@ -705,7 +711,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     in_main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _exit_on_terminate) if in_main_thread else None
     try:
-        args.run(args)
+        status = args.run(args) or 0   # a command returns None, or an exit code (compare-opensim: 1 = fails)
     except NmsgenError as error:
         print(f"nmsgen: error: {_one_line(str(error))}", file=sys.stderr)
         return 2
@@ -715,7 +721,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         if in_main_thread:
             signal.signal(signal.SIGTERM, previous)
-    return 0
+    return status
 
 
 if __name__ == "__main__":

@@ -31,6 +31,7 @@ STAGES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("simulate", ("nmsgen.simulate", "nmsgen.delayed")),
     ("analyses", ("nmsgen.analyses", "nmsgen.optimal")),
     ("exporters", ("nmsgen.exporters",)),
+    ("comparison", ("nmsgen.comparison",)),  # compare-opensim: builds and simulates, runs OpenSim's side
     ("sweeps", ("nmsgen.sweeps",)),
     ("studies", ("nmsgen.studies",)),
     ("cli", ("nmsgen.cli",)),
