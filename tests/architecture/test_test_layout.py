@@ -10,7 +10,7 @@ from pathlib import Path
 
 TESTS = Path(__file__).resolve().parents[1]
 STAGES = {"spec", "symbolic", "codegen", "compiled", "simulate", "analyses", "optimal", "studies", "cli", "crosscheck",
-          "matrix", "architecture", "osim", "exporters", "sweeps"}   # osim: the .osim importer (spec stage)
+          "matrix", "architecture", "osim", "exporters", "sweeps", "comparison"}   # osim: the .osim importer (spec stage)
 TEST_MODULES = sorted(path for path in TESTS.rglob("test_*.py") if "node_modules" not in path.parts)
 
 
