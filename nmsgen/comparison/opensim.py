@@ -6,7 +6,10 @@ clipped to ±3; ±0.5 about the initial value without a range; speeds uniform in
 - skeleton accelerations with all forces removed (gravity kept): |Δu̇ᵢ| / max(‖u̇_OpenSim‖, 1),
   tolerance :data:`ACCELERATION_RTOL`;
 - every muscle's path length and its moment arm about every coordinate: |Δ| in m, tolerance
-  :data:`PATH_TOLERANCE`, :data:`WRAPPED_PATH_TOLERANCE` where OpenSim has a wrap object active;
+  :data:`PATH_TOLERANCE`, :data:`WRAPPED_PATH_TOLERANCE` where OpenSim has a wrap object active
+  (not compared, and listed, where a conditional point's coordinate lies within half of
+  :data:`~nmsgen.muscle.pathways.CONDITIONAL_TRANSITION` of its range's end: nmsgen blends the
+  point in smoothly there, by design, where OpenSim's length jumps);
 - DeGrooteFregly2016Muscles (imported as unsubstituted ``de_groote_2016`` muscles) at a random
   activation (and normalized tendon force, compliant tendon): fiber and tendon force,
   |ΔF| / max(|F_OpenSim|, 1 N), tolerance :data:`FORCE_RTOL`;
@@ -28,9 +31,10 @@ import numpy as np
 
 from ..compiled import CompiledModel
 from ..errors import NmsgenError
+from ..muscle.pathways import CONDITIONAL_TRANSITION
 from ..pipeline import build
 from ..simulate import simulate
-from ..spec.records import Spec
+from ..spec.records import ConditionalPathPoint, Spec
 
 ACCELERATION_RTOL = 1e-9
 PATH_TOLERANCE = 1e-9            # m
@@ -169,13 +173,32 @@ def compare_accelerations(skeleton: CompiledModel, states: list[dict], theirs: l
                     rows=tuple(_worst(v, c) for c, v in candidates.items()))
 
 
-def compare_paths(compiled: CompiledModel, muscles: tuple[str, ...], states: list[dict],
-                  theirs: list[dict]) -> tuple[Quantity, Quantity]:
-    lengths, arms = {m: [] for m in muscles}, {m: [] for m in muscles}
+def in_transition(spec: Spec, muscle: str, q: dict) -> str:
+    """Why the muscle's path is in a conditional point's smooth transition at ``q`` (its
+    coordinate within δ/2 of a range end, where OpenSim's length jumps), or ""."""
+    for point in next(m for m in spec.muscles if m.name == muscle).path:
+        if isinstance(point, ConditionalPathPoint) and point.coordinate in q:
+            half = min(CONDITIONAL_TRANSITION, (point.range[1] - point.range[0]) / 2) / 2
+            for end in point.range:
+                if abs(q[point.coordinate] - end) < half:
+                    return f"{point.coordinate} = {q[point.coordinate]:.6g} within {half:g} of its conditional point's range end {end:g}"
+    return ""
+
+
+def compare_paths(compiled: CompiledModel, spec: Spec, muscles: tuple[str, ...], states: list[dict],
+                  theirs: list[dict]) -> tuple[Quantity, Quantity, tuple[str, ...]]:
+    """Path lengths and moment arms; a muscle at a state where nmsgen's path blends a conditional
+    point in (documented: smooth where OpenSim's length jumps) is not compared, and listed."""
+    lengths, arms, skipped = {m: [] for m in muscles}, {m: [] for m in muscles}, []
     for k, (sample, expected) in enumerate(zip(states, theirs)):
         x = compiled.state_vector(sample["q"], sample["u"])
         for muscle in muscles:
             values = expected[muscle]
+            why = in_transition(spec, muscle, sample["q"])
+            if why:
+                skipped.append(f"{muscle} at state {k + 1} not compared: {why} (nmsgen's smooth transition; "
+                               "OpenSim's length jumps there)")
+                continue
             wrapped = bool(values["wrapped"])
             tolerance = WRAPPED_PATH_TOLERANCE if wrapped else PATH_TOLERANCE
             where = f"state {k + 1}" + (" (wrap active)" if wrapped else "")
@@ -185,8 +208,10 @@ def compare_paths(compiled: CompiledModel, muscles: tuple[str, ...], states: lis
             for c, arm in zip(compiled.coordinates, schema.moment_arm_values(outputs, compiled.coordinates)):
                 arms[muscle].append((abs(arm - values["moment_arms"][c]), f"{where}, {c}", tolerance))
     note = "" if muscles else "no muscle of the spec is in the OpenSim model"
-    return (Quantity(title="Path lengths", measure="m", rows=tuple(_worst(v, m) for m, v in lengths.items()), note=note),
-            Quantity(title="Moment arms", measure="m", rows=tuple(_worst(v, m) for m, v in arms.items()), note=note))
+    return (Quantity(title="Path lengths", measure="m", note=note,
+                     rows=tuple(_worst(v, m) for m, v in lengths.items() if v)),
+            Quantity(title="Moment arms", measure="m", note=note, rows=tuple(_worst(v, m) for m, v in arms.items() if v)),
+            tuple(skipped))
 
 
 def compare_forces(compiled: CompiledModel, spec: Spec, states: list[dict], muscle_states: list[dict],
@@ -250,13 +275,13 @@ def compare_with_opensim(model: str | Path, spec: Spec, run_opensim, states: int
               ] if in_opensim - set(muscles) else []
     listed += [f"muscles of the spec not in the OpenSim model: {', '.join(m.name for m in spec.muscles if m.name not in in_opensim)}"
                ] if set(m.name for m in spec.muscles) - in_opensim else []
-    paths = compare_paths(full, muscles, samples, answer["paths"])
+    *paths, skipped = compare_paths(full, spec, muscles, samples, answer["paths"])
     forces = compare_forces(full, spec, samples, muscle_samples, answer["muscle_forces"])
     simulated = full if answer["simulation"]["forces"] == "muscles" else skeleton
     quantities = (compare_accelerations(skeleton, samples, answer["accelerations"]), *paths, *forces,
                   compare_simulation(simulated, duration, answer["simulation"]))
     return Comparison(model=str(model), spec=spec_label, opensim_version=answer["opensim_version"], states=states,
-                      seed=seed, duration=duration, quantities=quantities, notes=(*notes, *listed))
+                      seed=seed, duration=duration, quantities=quantities, notes=(*notes, *listed, *skipped))
 
 
 __all__ = ["ACCELERATION_RTOL", "FORCE_RTOL", "PATH_TOLERANCE", "SIMULATION_TOLERANCE", "WRAPPED_PATH_TOLERANCE",
