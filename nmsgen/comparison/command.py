@@ -25,6 +25,8 @@ def add_arguments(command: argparse.ArgumentParser) -> None:
     command.add_argument("--states", type=int, default=10, help="random states compared (default 10)")
     command.add_argument("--seed", type=int, default=0, help="random seed of the states (default 0)")
     command.add_argument("--duration", type=float, default=0.5, help="forward simulation, s (default 0.5)")
+    command.add_argument("--set", action="append", default=[], metavar="COORDINATE.angle|position|speed=VALUE",
+                         help="an initial coordinate value (rad or m) or speed of the simulation, instead of the spec's")
     command.add_argument("--timeout", type=float, default=DEFAULT_TIMEOUT,
                          help=f"s for OpenSim's side (default {DEFAULT_TIMEOUT:g})")
     command.add_argument("-o", "--output", help="the Markdown report to write (default: print it)")
@@ -40,6 +42,25 @@ def _check_options(args: argparse.Namespace) -> None:
         raise NmsgenError(f"--duration {args.duration:g}: must be a number in (0, {MAX_DURATION:g}] s")
     if not (math.isfinite(args.timeout) and args.timeout > 0):
         raise NmsgenError(f"--timeout {args.timeout:g}: must be a finite positive number of seconds")
+
+
+def _initial(texts: list[str]) -> dict[str, float]:
+    """--set NAME=VALUE pairs, each name once, finite numbers (the names are checked after the build)."""
+    initial = {}
+    for text in texts:
+        name, equals, value = text.partition("=")
+        if not equals or not name:
+            raise NmsgenError(f"--set {text}: expected COORDINATE.angle=VALUE (or .position, .speed)")
+        try:
+            number = float(value)
+        except ValueError:
+            number = math.nan
+        if not math.isfinite(number):
+            raise NmsgenError(f"--set {name}: {value!r} is not a finite number")
+        if name in initial:
+            raise NmsgenError(f"--set {name}: given twice; give each name once")
+        initial[name] = number
+    return initial
 
 
 def _spec(args: argparse.Namespace):
@@ -58,13 +79,14 @@ def _spec(args: argparse.Namespace):
 def run(args: argparse.Namespace) -> int:
     """Compare, print the summary (or the report without -o), write the report; 0 if all pass."""
     _check_options(args)
+    initial = _initial(args.set)
     python, label = opensim_python(args.opensim_python)
     if args.output:
         check_file_target(args.output, "-o", args.force)
     spec, spec_label, notes = _spec(args)
     comparison = compare_with_opensim(args.model, spec, partial(run_opensim_side, python, label, timeout=args.timeout),
                                       states=args.states, seed=args.seed, duration=args.duration,
-                                      spec_label=spec_label, notes=notes)
+                                      spec_label=spec_label, notes=notes, initial=initial)
     text = report_text(comparison)
     if args.output:
         write_file(args.output, text, "-o", args.force)

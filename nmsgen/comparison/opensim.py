@@ -14,7 +14,8 @@ clipped to ±3; ±0.5 about the initial value without a range; speeds uniform in
   activation (and normalized tendon force, compliant tendon): fiber and tendon force,
   |ΔF| / max(|F_OpenSim|, 1 N), tolerance :data:`FORCE_RTOL`;
 
-and a forward simulation from the spec's initial state for ``duration`` s at zero inputs (zero
+and a forward simulation from the spec's initial state (or given coordinates' values and speeds)
+for ``duration`` s at zero inputs (zero
 excitations): with the muscles when OpenSim's force set is exactly the spec's unsubstituted De
 Groote muscles, else of the skeleton with all forces removed; the largest coordinate difference
 (rad or m) over the output times, tolerance :data:`SIMULATION_TOLERANCE`. A row reports, per
@@ -24,6 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -232,32 +234,57 @@ def compare_forces(compiled: CompiledModel, spec: Spec, states: list[dict], musc
                  for key, title in (("fiber_force", "De Groote fiber force"), ("tendon_force", "De Groote tendon force")))
 
 
-def simulation_request(compiled: CompiledModel, duration: float, muscles: tuple[str, ...]) -> dict:
+def initial_coordinates(compiled: CompiledModel, initial: Mapping[str, float]) -> tuple[dict, dict]:
+    """The simulation's initial coordinates and speeds: the spec's, with ``initial``
+    (``{"<coordinate>.angle" | ".position" | ".speed": value}``, rad or m, per s) replaced."""
     n = compiled.n_coordinates
-    initial = compiled.initial_state
-    return {"duration": duration, "step": duration / OUTPUT_TIMES, "muscles": list(muscles),
-            "q": dict(zip(compiled.coordinates, initial[:n])), "u": dict(zip(compiled.coordinates, initial[n:2 * n]))}
+    q = dict(zip(compiled.coordinates, compiled.initial_state[:n]))
+    u = dict(zip(compiled.coordinates, compiled.initial_state[n:2 * n]))
+    for name, value in initial.items():
+        owner, _, quantity = name.rpartition(".")
+        if owner in compiled.coordinates and quantity in (compiled.value_name(owner), "speed"):
+            (u if quantity == "speed" else q)[owner] = float(value)
+        else:
+            known = ", ".join(f"{c}.{compiled.value_name(c)}" for c in compiled.coordinates)
+            raise NmsgenError(f"--set {name}: not an initial coordinate value or speed of '{compiled.name}' "
+                              f"(give COORDINATE.{{angle|position|speed}}: {known}, ...)")
+    try:
+        compiled.state_vector(q, u)   # the value rules (finite, within bounds)
+    except NmsgenError as error:
+        raise NmsgenError(f"--set: {error}") from None
+    return q, u
 
 
-def compare_simulation(compiled: CompiledModel, duration: float, theirs: dict) -> Quantity:
-    trajectory = simulate(compiled, duration, duration / OUTPUT_TIMES, rtol=1e-11, atol=1e-11)
+def simulation_request(duration: float, muscles: tuple[str, ...], q: dict, u: dict) -> dict:
+    return {"duration": duration, "step": duration / OUTPUT_TIMES, "muscles": list(muscles), "q": q, "u": u}
+
+
+def compare_simulation(compiled: CompiledModel, duration: float, theirs: dict, q: dict, u: dict,
+                       start: str = "spec") -> Quantity:
+    x0 = compiled.state_vector(q, u)
+    x0 = compiled.tendon_equilibrium(x0) if compiled.equilibrium_states else x0
+    trajectory = simulate(compiled, duration, duration / OUTPUT_TIMES, x0, rtol=1e-11, atol=1e-11)
     candidates = {c: [] for c in compiled.coordinates}
     for time, values in zip(theirs["times"], theirs["values"]):
         k = int(np.argmin(np.abs(trajectory.time - time)))
         for j, c in enumerate(compiled.coordinates):
             candidates[c].append((abs(trajectory.angles[k, j] - values[c]), f"t = {time:.3g} s", SIMULATION_TOLERANCE))
+    origin = "spec's" if start == "spec" else "given (--set)"
     forces = "with its muscles at zero excitation" if theirs["forces"] == "muscles" else \
         f"of the skeleton, all forces removed ({theirs['reason']})"
     return Quantity(title=f"Forward simulation, {duration:g} s", measure="rad or m",
                     rows=tuple(_worst(v, c) for c, v in candidates.items()),
-                    note=f"from the spec's initial state, {forces}")
+                    note=f"from the {origin} initial state, {forces}")
 
 
 def compare_with_opensim(model: str | Path, spec: Spec, run_opensim, states: int = 10, seed: int = 0,
-                         duration: float = 0.5, spec_label: str = "", notes: tuple[str, ...] = ()) -> Comparison:
+                         duration: float = 0.5, spec_label: str = "", notes: tuple[str, ...] = (),
+                         initial: Mapping[str, float] | None = None) -> Comparison:
     """Compare ``spec`` (built with nmsgen) with the ``.osim`` file ``model`` in OpenSim;
-    ``run_opensim(request) -> answer`` runs the OpenSim side (:func:`nmsgen.comparison.peer.run_opensim_side`)."""
+    ``run_opensim(request) -> answer`` runs the OpenSim side (:func:`nmsgen.comparison.peer.run_opensim_side`);
+    ``initial`` replaces coordinates' initial values or speeds of the simulation (``"knee.angle"``)."""
     full = build(spec)
+    q0, u0 = initial_coordinates(full, initial or {})
     skeleton = build(skeleton_of(spec)) if spec.muscles else full
     rng = np.random.default_rng(seed)
     samples = sample_states(full, states, rng)
@@ -265,7 +292,7 @@ def compare_with_opensim(model: str | Path, spec: Spec, run_opensim, states: int
     muscle_samples = sample_muscle_states(full, spec, de_groote, states, rng)
     answer = run_opensim({"model": str(Path(model).resolve()), "coordinates": list(full.coordinates),
                           "states": samples, "muscle_states": muscle_samples,
-                          "simulation": simulation_request(full, duration, de_groote)})
+                          "simulation": simulation_request(duration, de_groote, q0, u0)})
     if answer.get("missing_coordinates"):
         raise NmsgenError(f"{model}: OpenSim's model has no coordinate {', '.join(answer['missing_coordinates'])} of "
                           f"{spec_label or 'the spec'} (the spec must keep OpenSim's coordinate names)")
@@ -279,7 +306,7 @@ def compare_with_opensim(model: str | Path, spec: Spec, run_opensim, states: int
     forces = compare_forces(full, spec, samples, muscle_samples, answer["muscle_forces"])
     simulated = full if answer["simulation"]["forces"] == "muscles" else skeleton
     quantities = (compare_accelerations(skeleton, samples, answer["accelerations"]), *paths, *forces,
-                  compare_simulation(simulated, duration, answer["simulation"]))
+                  compare_simulation(simulated, duration, answer["simulation"], q0, u0, "set" if initial else "spec"))
     return Comparison(model=str(model), spec=spec_label, opensim_version=answer["opensim_version"], states=states,
                       seed=seed, duration=duration, quantities=quantities, notes=(*notes, *listed, *skipped))
 

@@ -138,6 +138,30 @@ def test_a_difference_beyond_the_tolerance_fails_with_exit_code_1(pendulum, tmp_
     assert "FAIL" in row
 
 
+def test_the_simulation_starts_where_set_puts_it(pendulum, tmp_path, capsys):
+    """The fake integrates from the state it is sent; nmsgen from the same --set state."""
+    assert compare(pendulum, fake_python(tmp_path), "--set", "swing.angle=-1.2", "--set", "swing.speed=0.5") == 0
+    out = capsys.readouterr().out
+    assert "From the given (--set) initial state, of the skeleton, all forces removed (the model has no forces)." in out
+
+
+@pytest.mark.parametrize(("assignment", "message"), [
+    ("swing.angle=x", "--set swing.angle: 'x' is not a finite number"),
+    ("swing.angle", "--set swing.angle: expected COORDINATE.angle=VALUE"),
+    ("swing.position=0.1", "--set swing.position: not an initial coordinate value or speed of 'pendulum'"),
+    ("rod.mass=3", "--set rod.mass: not an initial coordinate value or speed"),
+    ("swing.speed=inf", "--set swing.speed: 'inf' is not a finite number"),
+])
+def test_a_bad_set_is_one_error(pendulum, tmp_path, capsys, assignment, message):
+    assert compare(pendulum, fake_python(tmp_path), "--set", assignment) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_a_name_set_twice_is_refused(pendulum, tmp_path, capsys):
+    assert compare(pendulum, fake_python(tmp_path), "--set", "swing.angle=0", "--set", "swing.angle=1") == 2
+    assert "--set swing.angle: given twice" in capsys.readouterr().err
+
+
 def test_the_option_names_the_peer_from_the_environment(pendulum, tmp_path, monkeypatch, capsys):
     spec, model = pendulum
     monkeypatch.setenv("NMSGEN_OPENSIM_PYTHON", fake_python(tmp_path))

@@ -1,7 +1,6 @@
 """``nmsgen import-osim`` on the command line, and the vendored published model."""
 from __future__ import annotations
 
-import subprocess
 import tomllib
 from pathlib import Path
 
@@ -84,10 +83,14 @@ def test_worked_example_matches_opensim(tmp_path):
     assert main([*run, "-o", str(sto), "--format", "sto"]) == 0
     assert main([*run, "-o", str(csv)]) == 0
     assert main(["animate", str(spec), str(csv), "-o", str(tmp_path / "run.html")]) == 0
-    python = opensim_python()
-    script = Path(__file__).parents[1] / "crosscheck" / "opensim" / "compare_run.py"
-    done = subprocess.run([python, str(script), str(GAIT), str(sto)], cwd=tmp_path, capture_output=True, text=True,
-                          timeout=600)
-    assert done.returncode == 0, done.stderr[-2000:]
-    difference = float(done.stdout.strip().rsplit(" ", 1)[-1])
-    assert difference <= 1e-6   # measured 1.3e-8 rad (both integrators at 1e-10)
+    report = tmp_path / "compare.md"
+    code = main(["compare-opensim", str(GAIT), "--spec", str(spec), "--opensim-python", opensim_python(),
+                 "--duration", "0.3", *start, "-o", str(report)])
+    text = report.read_text()
+    assert code == 0, text
+    simulation = text.split("## Forward simulation, 0.3 s (pass)")[1].split("## ")[0]
+    assert "From the given (--set) initial state, of the skeleton, all forces removed (18 of its 18 forces are not " \
+           "DeGrooteFregly2016Muscles (Millard2012EquilibriumMuscle))." in simulation
+    largest = max(float(line.split("|")[2]) for line in simulation.splitlines() if line.startswith("| ") and
+                  not line.startswith("| |") and not line.startswith("|---"))
+    assert largest <= 1e-6   # measured 1.1e-9 rad (CVODES at 1e-11, OpenSim at accuracy 1e-10)
