@@ -66,6 +66,12 @@ if rates.shape != x0.shape or not np.all(np.isfinite(rates)):
 print(f"chapter_arm compiled from {package.parent}: {model.n_states} states, finite dynamics")
 EOF
 
+step "the OpenSim side of compare-opensim is in the wheel (run by path, never imported)"
+"$VENV_PYTHON" -c 'from importlib import resources
+script = resources.files("nmsgen.comparison").joinpath("opensim_scripts", "opensim_side.py")
+assert script.is_file(), script
+print(script)'
+
 step "nmsgen generate, every bundled spec"
 SPECS="$("$VENV_PYTHON" -c 'from nmsgen.models import bundled_names, bundled_spec
 print("\n".join(str(bundled_spec(name)) for name in bundled_names()))')"
