@@ -119,7 +119,7 @@ def sample_states(compiled: CompiledModel, count: int, rng: np.random.Generator)
     return states
 
 
-def _activation(compiled: CompiledModel, spec: Spec, muscle: str) -> tuple[str, str] | None:
+def _activation(compiled: CompiledModel, muscle: str) -> tuple[str, str] | None:
     """Where the muscle's activation lives: ("state"|"input", name), or None when constant."""
     for kind, names in (("state", compiled.muscle_states), ("input", compiled.inputs)):
         if f"{muscle}.activation" in names:
@@ -136,7 +136,7 @@ def sample_muscle_states(compiled: CompiledModel, spec: Spec, muscles: tuple[str
     for _ in range(count):
         entry = {}
         for muscle in muscles:
-            given = _activation(compiled, spec, muscle)
+            given = _activation(compiled, muscle)
             activation = float(rng.uniform(0.05, 1.0))
             entry[muscle] = {"activation": activation if given else constant[muscle],
                              "normalized_tendon_force": float(rng.uniform(0.05, 1.0))}
@@ -144,10 +144,10 @@ def sample_muscle_states(compiled: CompiledModel, spec: Spec, muscles: tuple[str
     return out
 
 
-def _state_and_inputs(compiled: CompiledModel, spec: Spec, sample: dict, muscles: dict) -> tuple[np.ndarray, np.ndarray]:
+def _state_and_inputs(compiled: CompiledModel, sample: dict, muscles: dict) -> tuple[np.ndarray, np.ndarray]:
     muscle_states, inputs = {}, {}
     for muscle, values in muscles.items():
-        given = _activation(compiled, spec, muscle)
+        given = _activation(compiled, muscle)
         if given:
             (muscle_states if given[0] == "state" else inputs)[given[1]] = values["activation"]
         if f"{muscle}.normalized_tendon_force" in compiled.muscle_states:
@@ -216,12 +216,12 @@ def compare_paths(compiled: CompiledModel, spec: Spec, muscles: tuple[str, ...],
             tuple(skipped))
 
 
-def compare_forces(compiled: CompiledModel, spec: Spec, states: list[dict], muscle_states: list[dict],
+def compare_forces(compiled: CompiledModel, states: list[dict], muscle_states: list[dict],
                    theirs: list[dict]) -> tuple[Quantity, Quantity]:
     outputs_of = {"fiber_force": "fiber_force", "tendon_force": "force"}
     found = {key: {} for key in outputs_of}
     for k, (sample, given, expected) in enumerate(zip(states, muscle_states, theirs)):
-        x, r = _state_and_inputs(compiled, spec, sample, given)
+        x, r = _state_and_inputs(compiled, sample, given)
         for muscle, values in expected.items():
             outputs = compiled.muscle(muscle, x, r)
             for key, ours in outputs_of.items():
@@ -303,7 +303,7 @@ def compare_with_opensim(model: str | Path, spec: Spec, run_opensim, states: int
     listed += [f"muscles of the spec not in the OpenSim model: {', '.join(m.name for m in spec.muscles if m.name not in in_opensim)}"
                ] if set(m.name for m in spec.muscles) - in_opensim else []
     *paths, skipped = compare_paths(full, spec, muscles, samples, answer["paths"])
-    forces = compare_forces(full, spec, samples, muscle_samples, answer["muscle_forces"])
+    forces = compare_forces(full, samples, muscle_samples, answer["muscle_forces"])
     simulated = full if answer["simulation"]["forces"] == "muscles" else skeleton
     quantities = (compare_accelerations(skeleton, samples, answer["accelerations"]), *paths, *forces,
                   compare_simulation(simulated, duration, answer["simulation"], q0, u0, "set" if initial else "spec"))

@@ -42,13 +42,32 @@ initial_angle_deg = -60.0
 range = [-2.5, 0.5]
 """
 
-#: The fake peer: answers a pendulum's accelerations and simulation; MODE changes what it does.
+#: A muscle straight from the base's (0, 0.05) to the rod's (0.3, 0) (pivot at (0.1, 0)): a path only.
+LEVER = """
+[[muscles]]
+name = "lever"
+max_isometric_force = 100.0
+optimal_fascicle_length = 0.3
+max_fascicle_length = 0.45
+tendon = "none"
+activation = 0.0
+path = [ { segment = "base", position = [0.0, 0.05] }, { segment = "rod", position = [0.3, 0.0] } ]
+"""
+
+#: The fake peer: answers a pendulum's accelerations and simulation, and its muscle's closed-form
+#: path length L(θ) and moment arm −dL/dθ; MODE changes what it does.
 FAKE = '''#!{python}
 import json, math, sys, time
 MODE = {mode!r}
 M, C, I, G = 2.0, 0.25, 0.04, 9.81
 def acceleration(q):
     return -M * G * C * math.cos(q) / (I + M * C * C)
+def lever(q, wrapped):
+    dx, dy = 0.1 + 0.3 * math.cos(q), 0.3 * math.sin(q) - 0.05
+    length = math.hypot(dx, dy)
+    arm = -(dx * -0.3 * math.sin(q) + dy * 0.3 * math.cos(q)) / length
+    return {{"lever": {{"length": length + (1e-7 if MODE == "path-off" else 0.0), "moment_arms": {{"swing": arm}},
+                       "wrapped": wrapped}}}}
 if MODE == "crash":
     sys.exit("Traceback (most recent call last):\\nRuntimeError: SimTK Exception thrown: boom")
 if MODE == "no-opensim":
@@ -80,7 +99,8 @@ for k in range(1, int(round(run["duration"] / run["step"])) + 1):
     times.append(k * run["step"]); values.append({{"swing": q}})
 answer = {{"opensim_version": "4.6-fake", "missing_coordinates": [],
           "accelerations": [{{"swing": acceleration(s["q"]["swing"]) + offset}} for s in states],
-          "paths": [{{}} for s in states], "muscle_forces": [{{}} for s in states],
+          "paths": [lever(s["q"]["swing"], MODE == "path-off" and k == 0) for k, s in enumerate(states)],
+          "muscle_forces": [{{}} for s in states],
           "simulation": {{"forces": "none", "reason": "the model has no forces", "times": times, "values": values}}}}
 json.dump(answer, open(sys.argv[3], "w"))
 '''
@@ -118,12 +138,50 @@ def test_a_matching_peer_passes_and_the_report_has_a_table_per_quantity(pendulum
     headings = [tokens[k + 1].content for k, t in enumerate(tokens) if t.type == "heading_open" and t.tag == "h2"]
     assert headings == ["Skeleton accelerations, all forces removed (pass)", "Path lengths (pass)",
                         "Moment arms (pass)", "De Groote fiber force (pass)", "De Groote tendon force (pass)",
-                        "Forward simulation, 0.2 s (pass)"]
+                        "Forward simulation, 0.2 s (pass)", "Notes"]
     rows = [line.split("|") for line in text.splitlines() if line.startswith("| swing |")]
     acceleration, simulation = (float(r[2]) for r in rows)
     assert acceleration <= 1e-12        # closed form against nmsgen's derived equations
     assert simulation <= 1e-8           # the fake's RK4 (h = 1e-4 s) against CVODES
     assert "nothing to compare" in text or "No muscle" in text
+
+
+def report_rows(text: str, title: str) -> list[list[str]]:
+    section = text.split(f"## {title}")[1].split("## ")[0]
+    return [[cell.strip() for cell in line.split("|")[1:-1]] for line in section.splitlines()
+            if line.startswith("| ") and not line.startswith("| |")]
+
+
+def test_path_lengths_and_moment_arms_against_the_closed_form(pendulum, tmp_path, capsys):
+    spec, _ = pendulum
+    spec.write_text(PENDULUM + LEVER)
+    assert compare(pendulum, fake_python(tmp_path)) == 0
+    text = capsys.readouterr().out
+    for title in ("Path lengths (pass)", "Moment arms (pass)"):
+        ((item, largest, where, tolerance, verdict),) = report_rows(text, title)
+        assert (item, tolerance, verdict) == ("lever", "1e-09", "pass") and float(largest) <= 1e-14
+    assert "of the skeleton, all forces removed (the model has no forces)" in text
+
+
+@pytest.mark.parametrize(("states", "verdict", "where"), [("1", "pass", "state 1 (wrap active)"),
+                                                          ("3", "FAIL", "state 2")])
+def test_a_wrap_active_in_opensim_loosens_the_path_tolerance(pendulum, tmp_path, capsys, states, verdict, where):
+    """The fake's lengths are 1e-7 m off, and its wrap is active at state 1 only: 1e-7 ≤ 1e-6 m
+    there, > 1e-9 m elsewhere (state 2 is the first such; ties keep the first)."""
+    spec, _ = pendulum
+    spec.write_text(PENDULUM + LEVER)
+    assert compare(pendulum, fake_python(tmp_path, "path-off"), "--states", states) == (0 if verdict == "pass" else 1)
+    ((item, largest, found, tolerance, found_verdict),) = report_rows(capsys.readouterr().out, "Path lengths")
+    assert (found, found_verdict) == (where, verdict)
+    assert float(largest) == pytest.approx(1e-7, rel=1e-6)
+    assert tolerance == ("1e-06" if verdict == "pass" else "1e-09")
+
+
+def test_a_muscle_only_opensim_has_is_listed(pendulum, tmp_path, capsys):
+    assert compare(pendulum, fake_python(tmp_path)) == 0
+    out = capsys.readouterr().out
+    assert "- muscles of the OpenSim model not in the spec (not compared): lever" in out
+    assert "No muscle of the spec is in the OpenSim model." in out
 
 
 @pytest.mark.parametrize("states", ["1", "4"])
