@@ -95,7 +95,7 @@ def test_the_published_gait_model(tmp_path):
     assert "iliopsoas_l at state 3 not compared: hip_flexion_l = -1.56823 within 0.005" in report
     for quantity in ("Path lengths", "Moment arms"):
         rows = [line for line in report.split(f"## {quantity}")[1].split("## ")[0].splitlines() if line.startswith("| ")]
-        assert len(rows) == 2 + 18, rows
+        assert len(rows) == 1 + 18, rows   # the header and one row per muscle
         failing = [row for row in rows[2:] if row.endswith("| FAIL |")]
         assert all("(wrap active)" in row for row in failing), failing   # the wraps are not imported (notes)
     assert code == (1 if "FAIL" in verdicts.values() else 0), output
