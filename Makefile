@@ -76,7 +76,8 @@ lint: $(INSTALLED)
 ## docs: the HTML API reference from the docstrings (pdoc) into out/docs; any warning fails it
 ## (-W error; the duplicate-module notice is expected, every module is named so that modules
 ## outside a package's __all__ are documented too), and so does a cross-reference that does not link
-DOC_MODULES = $(sort $(patsubst %/__init__,%,$(basename $(shell find nmsgen -name '*.py' ! -name '__main__.py'))))
+## (nmsgen/comparison/opensim_scripts/ is OpenSim-side data, run in OpenSim's Python: not importable here)
+DOC_MODULES = $(sort $(patsubst %/__init__,%,$(basename $(shell find nmsgen -name '*.py' ! -name '__main__.py' ! -path '*/opensim_scripts/*'))))
 docs: $(DOCS_INSTALLED)
 	rm -rf out/docs
 	$(BIN)/python -W error -W 'ignore:The module specification' -m pdoc --docformat restructuredtext \
