@@ -20,16 +20,16 @@ DEFAULT_TIMEOUT = 1800.0   # s: OpenSim's side of the published gait model takes
 
 def add_arguments(command: argparse.ArgumentParser) -> None:
     command.add_argument("model", help="the OpenSim 4.x model file (.osim)")
-    command.add_argument("--spec", help="the spec to compare (default: the model imported as import-osim does)")
-    command.add_argument("--opensim-python", help="an OpenSim 4.x Python (default: $NMSGEN_OPENSIM_PYTHON)")
-    command.add_argument("--states", type=int, default=10, help="random states compared (default 10)")
-    command.add_argument("--seed", type=int, default=0, help="random seed of the states (default 0)")
-    command.add_argument("--duration", type=float, default=0.5, help="forward simulation, s (default 0.5)")
+    command.add_argument("--spec", metavar="SPEC.toml", help="the spec to compare (default: the model imported as import-osim does)")
+    command.add_argument("--opensim-python", metavar="PATH", help="an OpenSim 4.x Python (default: $NMSGEN_OPENSIM_PYTHON)")
+    command.add_argument("--states", type=int, default=10, metavar="N", help="random states compared (default 10)")
+    command.add_argument("--seed", type=int, default=0, metavar="S", help="random seed of the states (default 0)")
+    command.add_argument("--duration", type=float, default=0.5, metavar="T", help="forward simulation, s (default 0.5)")
     command.add_argument("--set", action="append", default=[], metavar="COORDINATE.angle|position|speed=VALUE",
                          help="an initial coordinate value (rad or m) or speed of the simulation, instead of the spec's")
-    command.add_argument("--timeout", type=float, default=DEFAULT_TIMEOUT,
+    command.add_argument("--timeout", type=float, default=DEFAULT_TIMEOUT, metavar="SECONDS",
                          help=f"s for OpenSim's side (default {DEFAULT_TIMEOUT:g})")
-    command.add_argument("-o", "--output", help="the Markdown report to write (default: print it)")
+    command.add_argument("-o", "--output", metavar="REPORT.md", help="the Markdown report to write (default: print it)")
     command.add_argument("--force", action="store_true", help="overwrite a file nmsgen did not write")
 
 
