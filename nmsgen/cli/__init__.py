@@ -8,14 +8,14 @@ import threading
 from typing import Sequence
 
 from ..errors import NmsgenError
-from . import analyses, model, optimize, osim, simulate, studies, sweep
+from . import analyses, compare, model, optimize, osim, simulate, studies, sweep
 from .options import Parser, one_line, parse_knockout
 
 __all__ = ["main", "parse_knockout", "parser"]
 
 
 #: The command modules, in the order of ``nmsgen --help``.
-GROUPS = (model, simulate, analyses, osim, optimize, sweep, studies)
+GROUPS = (model, simulate, analyses, osim, compare, optimize, sweep, studies)
 
 
 def parser(command: str | None = None) -> argparse.ArgumentParser:
@@ -48,7 +48,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     in_main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _exit_on_terminate) if in_main_thread else None
     try:
-        args.run(args)
+        status = args.run(args) or 0   # a command returns None, or an exit code (compare-opensim: 1 = fails)
     except NmsgenError as error:
         print(f"nmsgen: error: {one_line(str(error))}", file=sys.stderr)
         return 2
@@ -61,5 +61,5 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         if in_main_thread:
             signal.signal(signal.SIGTERM, previous)
-    return 0
+    return status
 
