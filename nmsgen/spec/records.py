@@ -40,6 +40,12 @@ class Segment:
     angle: float
     source: str
 
+    @property
+    def massless(self) -> bool:
+        """A moving segment of mass 0 and no inertia (an intermediate frame, as between the two
+        pin joints of a universal joint): it adds no body to the dynamics."""
+        return not self.fixed and self.mass == 0.0
+
 
 @dataclass(frozen=True, kw_only=True)
 class Coordinate:

@@ -88,6 +88,7 @@ def validate_spec(data: dict, file: str) -> Spec:
     points = tuple(
         _named_point(v, item, field, claim, segment_names) for field, item in _entries(v, data, "points")
     )
+    _check_massless_segments(v, segments, joints, point_masses)
     point_names = {p.name for p in points}
     forces = tuple(
         _point_force(v, item, field, claim, point_names) for field, item in _entries(v, data, "forces")
@@ -161,6 +162,8 @@ def _segment(v: Checker, item: Any, field: str, claim: Claim) -> Segment:
                 )
         if "mass" not in entry:
             raise v.fail(subfield(field, "mass"), "missing required field (a moving segment needs a mass)")
+        if entry["mass"] == 0 and not isinstance(entry["mass"], bool):
+            return _massless_segment(v, entry, field, name, length)
         if "width" not in entry and "inertia" not in entry:
             raise v.fail(field, "give 'width' (for I = m (L² + w²)/12) or an explicit 'inertia'")
     mass = v.quantity(entry["mass"], subfield(field, "mass"), "mass") if "mass" in entry else None
@@ -173,6 +176,47 @@ def _segment(v: Checker, item: Any, field: str, claim: Claim) -> Segment:
     source = v.string(entry.get("source", ""), subfield(field, "source"))
     return Segment(name=name, length=length, mass=mass, width=width, com=com, inertia=inertia, fixed=fixed,
                    origin=origin, angle=angle, source=source)
+
+
+def _massless_segment(v: Checker, entry: dict, field: str, name: str, length: float) -> Segment:
+    """A moving segment of ``mass = 0``: it must have no inertia either (none given, or zeros);
+    its ``com`` and ``width`` have nothing to act on and are dropped."""
+    if "inertia" in entry:
+        value = entry["inertia"]
+        numbers = value if isinstance(value, list) else [value]
+        if not all(isinstance(x, (int, float)) and not isinstance(x, bool) and x == 0 for x in numbers):
+            raise v.fail(subfield(field, "inertia"), "a segment of mass 0 is massless and has no inertia either "
+                                                     f"(omit 'inertia' or give zeros), got {shown(value)}; give "
+                                                     "its mass if it has inertia")
+    if "com" in entry:
+        v.position(entry["com"], subfield(field, "com"))
+    if "width" in entry:
+        v.quantity(entry["width"], subfield(field, "width"), "width")
+    return Segment(name=name, length=length, mass=0.0, width=None, com=None, inertia=None, fixed=False,
+                   origin=(0.0, 0.0), angle=0.0, source=v.string(entry.get("source", ""), subfield(field, "source")))
+
+
+def _check_massless_segments(v: Checker, segments: tuple[Segment, ...], joints: tuple[Joint, ...],
+                             point_masses: tuple[PointMass, ...]) -> None:
+    """Each massless segment must carry mass through its subtree (its point masses, or a massive
+    segment below it): else the coordinates of its joint move nothing and M is singular."""
+    children: dict[str, list[str]] = {}
+    for joint in joints:
+        children.setdefault(joint.parent, []).append(joint.child)
+    carried = {p.segment for p in point_masses} | {s.name for s in segments if not s.fixed and s.mass}
+
+    def carries_mass(segment: str) -> bool:
+        return segment in carried or any(carries_mass(child) for child in children.get(segment, ()))
+
+    joint_of = {j.child: j for j in joints}
+    for index, segment in enumerate(segments):
+        if segment.massless and not carries_mass(segment.name):
+            joint = joint_of.get(segment.name)
+            moved = (f"the coordinate(s) {', '.join(c.name for c in joint.coordinates)} of joint '{joint.name}' "
+                     "would move no mass" if joint else "it moves no mass")
+            raise v.fail(f"segments[{index}] ({segment.name}).mass",
+                         f"0 (massless), and no segment or point mass below it has mass: {moved} and the mass "
+                         "matrix would be singular; give it a mass, or a massive child")
 
 
 def _inertia(v: Checker, value: Any, field: str) -> float | tuple[float, ...]:

@@ -18,6 +18,7 @@ from types import MappingProxyType
 from typing import Callable, Mapping
 
 from ..spec import Spec, load_spec
+from .massless import check_massless_segments
 from .model import PointKinematics, SymbolicModel, check_initial_state
 from .planar import derive_planar
 from .spatial import derive_spatial
@@ -40,8 +41,10 @@ def derive(spec: Spec) -> SymbolicModel:
     :func:`nmsgen.symbolic.derivation_kind`).
 
     The result is checked at the spec's initial state: a singular mass matrix or a non-finite
-    derivative raises :class:`~nmsgen.errors.SpecError` naming the likely field."""
+    derivative raises :class:`~nmsgen.errors.SpecError` naming the likely field (a model with
+    massless segments also at random states: :mod:`.massless`)."""
     model = DERIVATIONS[derivation_kind(spec)](spec)
+    check_massless_segments(model)
     check_initial_state(model)
     return model
 

@@ -634,6 +634,8 @@ def spatial_tree(derivation, force_inputs: tuple[sympy.Expr, ...]):
     bodies: list[RigidBody] = []
     for joint in spec.joints:
         segment = spec.segment(joint.child)
+        if segment.massless:
+            continue  # no body: its joint carries the massive segments below it
         frame = derivation.frames[segment.name]
         mass = derivation.parameter(segment.name, "mass", "m", segment.mass)
         com = (derivation.length(segment.name) / 2 * frame.x if segment.com is None

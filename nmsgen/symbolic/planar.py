@@ -113,6 +113,8 @@ class PlanarDerivation:
         result: list[kane.Body] = []
         for joint in self.spec.joints:
             segment = self.spec.segment(joint.child)
+            if segment.massless:
+                continue  # no body: its joint carries the massive segments below it
             name = segment.name
             mass = self.parameter(name, "mass", "m", segment.mass)
             length = self.length(name)

@@ -142,6 +142,8 @@ class PlanarTransformDerivation:
         for joint in spec.joints:
             name = joint.child
             segment = spec.segment(name)
+            if segment.massless:
+                continue  # no body: its joint carries the massive segments below it
             mass = self.parameter(name, "mass", "m", segment.mass)
             com = (sympy.Matrix([self.length(name) / 2, 0]) if segment.com is None
                    else self.vector(segment.com, name, name, "com"))

@@ -206,6 +206,8 @@ class SpatialDerivation:
         potential = sympy.S.Zero
         for joint in spec.joints:
             segment = spec.segment(joint.child)
+            if segment.massless:
+                continue  # no body: its joint carries the massive segments below it
             frame, origin = self.frames[segment.name], self.origins[segment.name]
             mass = self.parameter(segment.name, "mass", "m", segment.mass)
             offset = (self.length(segment.name) / 2 * frame.x if segment.com is None

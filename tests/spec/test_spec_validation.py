@@ -245,7 +245,8 @@ def arm():
 
 
 @pytest.mark.parametrize("name, value, field", [
-    ("upper_arm.mass", -1.0, "mass"), ("upper_arm.mass", 0.0, "mass"), ("upper_arm.length", 0.0, "length"),
+    # (mass = 0 in a spec is a massless segment; as an override it breaks the rule: tests/symbolic/test_massless_segments.py)
+    ("upper_arm.mass", -1.0, "mass"), ("upper_arm.mass", 1e-12, "mass"), ("upper_arm.length", 0.0, "length"),
     ("upper_arm.length", 1e-300, "length"), ("upper_arm.mass", math.nan, "mass"), ("gravity", 1e308, "gravity"),
     ("upper_arm.width", -0.1, "width"),
 ])
