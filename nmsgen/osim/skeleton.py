@@ -5,7 +5,8 @@ OpenSim                               spec
 ====================================  ====================================================
 Ground                                the fixed base segment ``ground``
 Body mass, mass_center, inertia       ``mass``, ``com``, ``inertia = [Ixx, Iyy, Izz, Ixy, Iyz, Ixz]``
-[Ixx Iyy Izz Ixy Ixz Iyz]             (about the centre of mass; reordered)
+[Ixx Iyy Izz Ixy Ixz Iyz]             (about the centre of mass; reordered); a body of mass 0
+                                      and no inertia: ``mass = 0`` alone, a massless segment
 gravity [0, -g, 0]                    ``model.gravity = g`` (any other direction: an error)
 PinJoint                              ``type = "revolute"`` (about the joint frame's z)
 SliderJoint                           ``type = "slider"``, ``axis = "x"``

@@ -36,7 +36,7 @@ from tests.support.opensim_peer import run_in_opensim
 pytestmark = pytest.mark.crosscheck
 
 SCRIPT = Path(__file__).parent / "opensim" / "build_osim_models.py"
-MODELS = ("arm", "spatial", "planar_base", "spline_knee", "coupler", "wrapped")
+MODELS = ("arm", "spatial", "planar_base", "spline_knee", "coupler", "wrapped", "massless")
 ACCELERATION_RTOL = 1e-9
 PATH_TOLERANCE = {"wrapped": 1e-6}   # m; 1e-9 elsewhere
 FORCE_RTOL = 1e-6

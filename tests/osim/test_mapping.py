@@ -277,3 +277,17 @@ def test_a_body_welded_to_the_ground_joins_the_base():
     assert [s["name"] for s in data["segments"]] == ["ground", "b"]
     assert data["joints"][0]["parent"] == "ground" and data["joints"][0]["location"] == [0.1, 1.0, 0.0]
     assert any("/bodyset/plate (Body) is welded to the ground" in n for n in imported.notes)
+
+
+def test_a_massless_body_is_a_massless_segment_and_builds():
+    """A body of mass 0 and no inertia between two pin joints (OpenSim's usual universal joint)
+    becomes ``mass = 0`` without com or inertia, is listed nowhere as left out, and builds."""
+    bodies = t.body("cross", 0.0, (0, 0, 0), (0, 0, 0, 0, 0, 0)) + t.body("limb", 1.5, (0.0, -0.2, 0.01))
+    joints = (t.joint("PinJoint", "hinge_a", "ground", "cross", t.coordinate("flexion", 0.3))
+              + t.joint("PinJoint", "hinge_b", "cross", "limb", t.coordinate("abduction", -0.2),
+                        ((0, 0, 0), (0, 1.5707963267948966, 0)), ((0, 0, 0), (0, 1.5707963267948966, 0))))
+    result = import_osim_bytes(t.document(bodies, joints).encode(), "uni.osim", skeleton=True)
+    cross = next(s for s in tomllib.loads(result.text)["segments"] if s["name"] == "cross")
+    assert cross["mass"] == 0.0 and "inertia" not in cross and "com" not in cross
+    assert "cross" not in "".join(line for line in result.text.splitlines() if line.startswith("#"))
+    assert nmsgen.build(parse_spec(result.text, "uni.toml")).coordinates == ("flexion", "abduction")

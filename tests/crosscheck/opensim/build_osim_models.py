@@ -16,7 +16,8 @@ Models: ``arm`` (two pin joints, path-point DeGrooteFregly2016 muscles), ``spati
 universal joints, full inertia tensors, a weld), ``planar_base`` (a PlanarJoint floating base),
 ``spline_knee`` (a CustomJoint whose translations are SimmSplines of the knee angle, with a
 ConditionalPathPoint and a MovingPathPoint), ``coupler`` (a CoordinateCouplerConstraint),
-``wrapped`` (a muscle over a WrapCylinder).
+``wrapped`` (a muscle over a WrapCylinder), ``massless`` (a universal joint built from two
+PinJoints through a body of mass 0 and no inertia).
 """
 import json
 import sys
@@ -223,8 +224,27 @@ def wrapped():
     return model
 
 
+def massless():
+    model = osim.Model()
+    model.setName("massless")
+    model.setGravity(vec(0, -G, 0))
+    cross = body(model, "cross", 0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+    limb = body(model, "limb", 1.6, (0.02, -0.18, 0.01), (0.019, 0.003, 0.018, 0.0004, -0.0002, 0.0003))
+    # The second pin's frames are turned so that its z is the cross's x: the two pins are a universal joint.
+    first = osim.PinJoint("hinge_a", model.getGround(), vec(0.0, 1.2, 0.0), vec(0, 0, 0), cross, vec(0, 0, 0),
+                          vec(0, 0, 0))
+    second = osim.PinJoint("hinge_b", cross, vec(0.0, -0.02, 0.0), vec(0, np.pi / 2, 0), limb, vec(0.0, 0.03, 0.0),
+                           vec(0, np.pi / 2, 0))
+    name_coordinates(first, ["flexion"], [0.3], [(-1.5, 1.5)])
+    name_coordinates(second, ["abduction"], [-0.2], [(-1.0, 1.0)])
+    model.addJoint(first)
+    model.addJoint(second)
+    muscle(model, "abductor", [(model.getGround(), (0.06, 1.25, 0.04)), (limb, (0.03, -0.1, 0.02))], 0.1)
+    return model
+
+
 BUILDERS = {"arm": arm, "spatial": spatial, "planar_base": planar_base, "spline_knee": spline_knee,
-            "coupler": coupler, "wrapped": wrapped}
+            "coupler": coupler, "wrapped": wrapped, "massless": massless}
 
 
 def dependent_coordinates(model):
