@@ -43,9 +43,13 @@ from typing import Mapping
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
+import sympy
 
 from ..errors import NmsgenError
 from ..spec import Position, Spec, ViaPoint
+from ..spec.functions import LinearFunction, MultiplierFunction, PolynomialFunction, SplineFunction
+from ..symbolic.coordinates import transforms_of
+from ..symbolic.functions import function_expression
 
 _AXES = {"x": "1 0 0", "y": "0 1 0", "z": "0 0 1"}
 
@@ -166,9 +170,38 @@ def _quaternion(matrix: np.ndarray) -> tuple[float, float, float, float]:
     return tuple(float(v) for v in q)
 
 
-def _is_identity(function) -> bool:
-    """A function of the coordinate that is the coordinate itself (slope 1, intercept 0)."""
-    return getattr(function, "slope", None) == 1.0 and getattr(function, "intercept", None) == 0.0
+#: The mass (kg) and principal moments (kg m²) written for a massless segment that has joints:
+#: MuJoCo refuses moving bodies below mjMINVAL (1e-15); M then differs by about 1e-14.
+MUJOCO_MASSLESS = 1e-14
+#: MuJoCo's joint equality is a polynomial of degree at most 4 (``polycoef``).
+MAX_COUPLER_DEGREE = 4
+
+
+def _polynomial(function) -> list[float] | None:
+    """The coefficients (constant first) of ``function`` when it is a polynomial, else ``None``."""
+    x = sympy.Symbol("x")
+    try:
+        poly = sympy.Poly(function_expression(function, x), x)
+    except sympy.PolynomialError:
+        return None
+    return [float(c) for c in reversed(poly.all_coeffs())]
+
+
+def _described(function) -> str:
+    """What a function is, in words, for an error message."""
+    if isinstance(function, SplineFunction):
+        return f"a {function.kind.replace('_', ' ')} spline"
+    if isinstance(function, MultiplierFunction):
+        return f"a multiple ({function.scale:g}) of {_described(function.function)}"
+    if isinstance(function, PolynomialFunction):
+        return f"a polynomial of degree {len(function.coefficients) - 1}"
+    if isinstance(function, LinearFunction):
+        return f"linear (slope {function.slope:g}, intercept {function.intercept:g})"
+    return "a constant"
+
+
+def _value(function, argument: float) -> float:
+    return float(function_expression(function, sympy.Float(argument)))
 
 
 def _limits(coordinate) -> str:
@@ -176,45 +209,95 @@ def _limits(coordinate) -> str:
             else ' limited="false"')
 
 
-def _joints(spec: Spec, joint) -> tuple[list[str], np.ndarray]:
-    """The MJCF joints of ``joint`` and its constant translation (m, in the joint frame)."""
+def _constants(spec: Spec) -> dict[str, float]:
+    """The coordinates MJCF writes no joint for, with their values: the locked ones (at their
+    initial value) and those coupled to one (the coupler's function of it)."""
+    values = {c.name: c.initial_value for c in spec.all_coordinates if c.locked}
+    pending = list(spec.couplers)
+    while any(c.independent in values for c in pending):
+        for coupler in [c for c in pending if c.independent in values]:
+            values[coupler.dependent] = _value(coupler.function, values[coupler.independent])
+            pending.remove(coupler)
+    return values
+
+
+def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
+    """The rotation by ``angle`` (rad) about the unit vector ``axis`` (Rodrigues)."""
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
+
+
+@dataclass(frozen=True)
+class _JointMotion:
+    """A joint as MJCF: its ``slide`` then ``hinge`` lines, the constant translation (m, in the
+    joint frame) and the constant rotation left after the hinges (the child's contents are
+    written turned by it: ``p_body = rotation @ p``)."""
+
+    lines: list[str]
+    translation: np.ndarray
+    rotation: np.ndarray
+
+
+def _joints(spec: Spec, joint, constants: Mapping[str, float]) -> _JointMotion:
+    """The MJCF joints of ``joint``. A transform of a coordinate MJCF has a joint for must be
+    ±q + c (a hinge turns, a slide moves, by exactly its joint's value); constants, locked
+    coordinates and coordinates coupled to locked ones are folded into fixed offsets and turns.
+    Rotations keep their order: a constant turn C before a hinge about n is carried past it as
+    the hinge about C n (C R(n, q) = R(C n, q) C)."""
     coordinates = {c.name: c for c in joint.coordinates}
-    locked = [c.name for c in joint.coordinates if getattr(c, "locked", False)]
-    if locked:
-        raise ExportError(f"joint {joint.name}: locked coordinate {locked[0]} has no MJCF equivalent (MuJoCo would "
-                          "give it a degree of freedom); unlock it or weld the segments")
-    coupled = [c.dependent for c in getattr(spec, "couplers", ()) if c.dependent in coordinates]
-    if coupled:
-        raise ExportError(f"joint {joint.name}: coordinate {coupled[0]} is coupled; MJCF export has no couplers")
-    transforms = getattr(joint, "transforms", ())
-    if not transforms:
-        lines = []
-        for coordinate in joint.coordinates:
-            if coordinate.axis not in _AXES:
-                raise ExportError(f"joint {joint.name}: coordinate {coordinate.name} has no rotation axis")
-            lines.append(f'<joint name={quoteattr(coordinate.name)} type="hinge" axis="{_AXES[coordinate.axis]}"'
-                         f"{_limits(coordinate)}/>")
-        return lines, np.zeros(3)
-    constant, slides, hinges, used = np.zeros(3), [], [], []
-    for transform in transforms:
+    translation, turn = np.zeros(3), np.eye(3)
+    slides, hinges, used = [], [], {}
+    for transform in transforms_of(joint):
         axis = np.asarray(transform.axis, float)
-        if transform.coordinate is None:
-            if transform.kind == "rotation":
-                if getattr(transform.function, "value", None) != 0.0:
-                    raise ExportError(f"joint {joint.name}: a constant rotation inside the joint has no MJCF "
-                                      "equivalent; turn the joint frame (orientation) instead")
-                continue
-            constant += float(transform.function.value) * axis
+        what = f"joint {joint.name}: its {transform.kind} along [{_vector(axis)}]"
+        if transform.coordinate is None or transform.coordinate in constants:
+            argument = constants.get(transform.coordinate, 0.0)
+            amount, slope = _value(transform.function, argument), 0.0
+        else:
+            coefficients = _polynomial(transform.function)
+            if coefficients is None or len(coefficients) > 2 or abs(coefficients[-1]) != 1.0:
+                raise ExportError(f"{what} is {_described(transform.function)} of {transform.coordinate}; an MJCF "
+                                  f"{'hinge turns' if transform.kind == 'rotation' else 'slide moves'} by exactly "
+                                  "its joint's value, so only ±q + constant can be exported")
+            if transform.coordinate in used:
+                raise ExportError(f"{what} is a second function of {transform.coordinate} (after its "
+                                  f"{used[transform.coordinate]}); an MJCF joint drives one hinge or slide, so "
+                                  "this joint cannot be exported")
+            used[transform.coordinate] = transform.kind
+            amount, slope = coefficients[0], coefficients[1]
+        if transform.kind == "translation":
+            translation = translation + amount * axis
+            if slope:
+                coordinate = coordinates[transform.coordinate]
+                slides.append(f'<joint name={quoteattr(coordinate.name)} type="slide" axis="{_vector(slope * axis)}"'
+                              f"{_limits(coordinate)}/>")
             continue
-        if not _is_identity(transform.function) or transform.coordinate in used:
-            raise ExportError(f"joint {joint.name}: its {transform.kind} along {_vector(axis)} is a function of "
-                              f"{transform.coordinate} other than the coordinate itself; MJCF joints cannot express it")
-        used.append(transform.coordinate)
-        coordinate = coordinates[transform.coordinate]
-        kind = "slide" if transform.kind == "translation" else "hinge"
-        (slides if kind == "slide" else hinges).append(
-            f'<joint name={quoteattr(coordinate.name)} type="{kind}" axis="{_vector(axis)}"{_limits(coordinate)}/>')
-    return slides + hinges, constant
+        turn = turn @ _axis_angle(axis, amount)
+        if slope:
+            coordinate = coordinates[transform.coordinate]
+            hinges.append(f'<joint name={quoteattr(coordinate.name)} type="hinge" axis="{_vector(slope * turn @ axis)}"'
+                          f"{_limits(coordinate)}/>")
+    return _JointMotion(slides + hinges, translation, turn)
+
+
+def _equalities(spec: Spec, constants: Mapping[str, float]) -> list[str]:
+    """Each coupler between two MJCF joints as ``<joint joint1=dependent joint2=independent
+    polycoef=...>``: dependent = a0 + a1 x + ... + a4 x⁴ (MuJoCo's reference values are 0: no
+    joint has a ``ref``)."""
+    lines = []
+    for coupler in spec.couplers:
+        if coupler.dependent in constants:
+            continue
+        coefficients = _polynomial(coupler.function)
+        if coefficients is None or len(coefficients) > MAX_COUPLER_DEGREE + 1:
+            raise ExportError(f"coupler {coupler.name}: {coupler.dependent} is {_described(coupler.function)} of "
+                              f"{coupler.independent}; MuJoCo's joint equality is a polynomial of degree at most "
+                              f"{MAX_COUPLER_DEGREE}, so it cannot be exported")
+        coefficients += [0.0] * (MAX_COUPLER_DEGREE + 1 - len(coefficients))
+        lines.append(f'<joint name={quoteattr(coupler.name)} joint1={quoteattr(coupler.dependent)} '
+                     f'joint2={quoteattr(coupler.independent)} polycoef="{_vector(coefficients)}" '
+                     'solref="0.0001 1" solimp="0.9999 0.9999 0.001"/>')
+    return lines
 
 
 def mjcf_text(spec: Spec, parameters: Mapping[str, float]) -> MjcfExport:
@@ -271,6 +354,9 @@ def mjcf_text(spec: Spec, parameters: Mapping[str, float]) -> MjcfExport:
         actuators.append(f'<general name={quoteattr(muscle.name)} tendon={quoteattr(muscle.name)} ctrllimited="true" '
                          f'ctrlrange="0 1" gainprm="{_number(-force)}"/>')
 
+    constants = _constants(spec)
+    equalities = _equalities(spec, constants)
+
     def body(name: str, joint, depth: int, parent: _ChildFrame) -> list[str]:
         segment = spec.segment(name)
         indent = "  " * depth
@@ -282,18 +368,22 @@ def mjcf_text(spec: Spec, parameters: Mapping[str, float]) -> MjcfExport:
             joint_lines = []
         else:
             turn = parent.rotation @ _body_fixed_xyz(getattr(joint, "orientation", (0.0, 0.0, 0.0)))
-            joint_lines, constant = _joints(spec, joint)
+            motion = _joints(spec, joint, constants)
+            joint_lines = motion.lines
             location = values.position(joint.location, joint.parent, joint.name, "location")
-            position = np.asarray(parent.point(location)) + turn @ constant
+            position = np.asarray(parent.point(location)) + turn @ motion.translation
             lines = [f'{indent}<body name={quoteattr(name)} pos="{_vector(position)}" quat="{_vector(_quaternion(turn))}">']
             child_location = getattr(joint, "child_location", None)
             child_turn = _body_fixed_xyz(getattr(joint, "child_orientation", (0.0, 0.0, 0.0))).T
             origin = (np.zeros(3) if child_location is None
                       else np.asarray(values.position(child_location, joint.child, joint.name, "child_location")))
-            frame = _ChildFrame(child_turn, origin)
+            frame = _ChildFrame(motion.rotation @ child_turn, origin)
         inner = indent + "  "
         lines += [inner + line for line in joint_lines]
-        if joint is not None:
+        if joint is not None and segment.massless:
+            least = _number(MUJOCO_MASSLESS if joint_lines else 0.0)
+            lines.append(f'{inner}<inertial pos="0 0 0" mass="{least}" diaginertia="{least} {least} {least}"/>')
+        elif joint is not None:
             lines.append(inner + _inertial(spec, values, name, frame))
         length = values.length(name)
         lines.append(f'{inner}<geom type="capsule" fromto="{_vector(frame.point((0, 0, 0)) + frame.point((length, 0, 0)))}" '
@@ -311,6 +401,8 @@ def mjcf_text(spec: Spec, parameters: Mapping[str, float]) -> MjcfExport:
              f'  <option gravity="0 {_number(-gravity)} 0"><flag contact="disable"/></option>',
              '  <default><geom contype="0" conaffinity="0" rgba="0.7 0.7 0.7 1"/></default>',
              "  <worldbody>", *body(spec.base.name, None, 2, _IDENTITY_FRAME), "  </worldbody>"]
+    if equalities:
+        lines += ["  <equality>", *("    " + e for e in equalities), "  </equality>"]
     if tendons:
         lines += ["  <tendon>", *("    " + t for t in tendons), "  </tendon>"]
     if actuators:

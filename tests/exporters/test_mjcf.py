@@ -278,5 +278,6 @@ def test_a_spline_joint_is_refused_with_its_name():
             'coordinate = "knee", function = {type = "linear", slope = 1, intercept = 0}}, {kind = "translation", '
             'axis = [1, 0, 0], coordinate = "knee", function = {type = "natural_cubic_spline", x = [0, 1, 2], y = [0, 0.01, 0.0]}}]')
     spec = _transform_spec(rail, "")
-    with pytest.raises(ExportError, match="joint rail: .* a function of knee other than the coordinate itself"):
+    with pytest.raises(ExportError, match=r"joint rail: its translation along \[1.0 0.0 0.0\] is a natural cubic "
+                                          r"spline of knee; an MJCF slide moves by exactly its joint's value"):
         mjcf_text(spec, {})
