@@ -9,15 +9,24 @@ overrides; the numbers that enter nmsgen's dynamics):
   (``fullinertia="Ixx Iyy Izz Ixy Ixz Iyz"``, MuJoCo's order). A planar segment's inertia is
   nmsgen's Izz (given, or m (L² + w²)/12), and its Ixx and Iyy, which a planar model never
   uses, are written as Izz (so that MuJoCo's triangle inequality holds); a spatial segment given
-  only a width is the box of square section nmsgen derives with;
-* one ``hinge`` per rotational coordinate, in the joint's body-fixed sequence (MuJoCo composes a
-  body's joints in order, each about its axis in the frame the previous ones reached — nmsgen's
-  sequence), named as the coordinate, with its range (``limited``) when it has one; a slider,
-  planar or custom joint (``transforms``) as its ``slide`` joints along its translation axes
-  (in the joint frame, applied first) and then its ``hinge`` joints in its rotation sequence;
-  a joint frame turned in the parent (``orientation``) as the body's ``quat``, a joint frame
-  offset or turned in the child (``child_location``, ``child_orientation``) by writing the
-  child's contents in the joint frame;
+  only a width is the box of square section nmsgen derives with; a massless segment gets
+  :data:`MUJOCO_MASSLESS` (MuJoCo refuses moving bodies lighter than mjMINVAL = 1e-15);
+* its joint's transform (a rotational joint's rotations, or a slider's, planar or custom
+  joint's ``transforms``): each translation or rotation of a coordinate MJCF writes a joint for
+  must be ±q + c of it (MuJoCo's hinge turns, its slide moves, by exactly its joint's value):
+  ``slide`` joints along the translation axes (in the joint frame, applied first), then ``hinge``
+  joints in the rotation sequence (MuJoCo composes a body's joints in order, each about its axis
+  in the frame the previous ones reached — nmsgen's sequence), named as the coordinates, with
+  their ranges (``limited``). Constants c, constant transforms, locked coordinates (at their
+  initial value: the child welded, no joint) and coordinates coupled to locked ones become fixed
+  offsets and turns; a constant turn C before a hinge about n is carried past it as the hinge
+  about C n (C R(n, q) = R(C n, q) C), and what is left turns the child's contents. A joint frame
+  turned in the parent (``orientation``) is the body's ``quat``; a joint frame offset or turned in
+  the child (``child_location``, ``child_orientation``) is written by putting the child's contents
+  in the joint frame;
+* every coupler between two written joints as ``<equality><joint joint1=dependent
+  joint2=independent polycoef="a0 ... a4">`` (its function a polynomial of degree ≤ 4: linear,
+  polynomial, a multiple of one; MuJoCo's joint references are 0, so dependent = Σ a_k x^k);
 * every point mass as a body welded to its segment, with the mass at its origin and no inertia
   (point masses on the fixed base do not move and are left out, as in nmsgen);
 * every named point as a ``<site>``;
@@ -29,11 +38,11 @@ overrides; the numbers that enter nmsgen's dynamics):
 * gravity (along −y), contact disabled, capsule geoms from each segment's origin to its distal
   end for display only (no contact, no mass: ``inertiafromgeom="false"``).
 
-A custom joint whose transform is any function of a coordinate other than the identity (a
-spline, a polynomial, a slope other than 1), or a constant rotation, a locked coordinate or a
-coupled one, is refused with an :class:`ExportError` naming the joint and the reason: MJCF has
-no joint whose transform is a nonlinear function of a coordinate, and an approximate export
-would have other dynamics.
+Any other transform of a coordinate (a spline, a multiple of one, a slope other than ±1, a
+coordinate driving two transforms) and any other coupler (a spline, degree > 4) is refused with
+an :class:`ExportError` naming the joint or coupler, the transform and why: MJCF has no joint
+whose transform is a nonlinear function of its value, and an approximate export would have other
+dynamics.
 """
 from __future__ import annotations
 

@@ -24,7 +24,7 @@ NmsgenError; nothing else (a raw KeyError, a traceback, a wrong number) passes:
 * impedance: the exact stiffness equals the chapter's displacement measurement;
 * static optimization: given the muscle's static torques at a = 0.5, the optimum is a = 0.5;
 * simulate: a CSV and a .sto with finite values and the same time column;
-* export-mjcf: MuJoCo's mass matrix equals nmsgen's, or an ExportError naming the joint;
+* export-mjcf: MuJoCo's mass matrix equals nmsgen's, or an ExportError naming the joint (splines);
 * reflexes (the muscle excitation-driven): during the first loop delay the reflex run equals a
   reflex-free run driven by the constant-history drive (exact delays);
 * optimize: rest to rest without gravity, conditions met, the replay of its controls within 1 %
@@ -365,7 +365,7 @@ def check_export_mjcf(muscle, skeleton, geometry, derivation, tmp_path, capsys):
     err = capsys.readouterr().err
     if code != 0:
         assert code == 2 and len(err.strip().splitlines()) == 1, err
-        assert skeleton in ("custom_spline", "coupled", "locked"), err
+        assert skeleton in ("custom_spline", "coupled") and "spline" in err, err   # locked ones export
         return
     mujoco = pytest.importorskip("mujoco")
     mj = mujoco.MjModel.from_xml_path(str(tmp_path / "model.xml"))
