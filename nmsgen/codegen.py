@@ -290,7 +290,7 @@ def generate_module(model: SymbolicModel, forward_dynamics: str = "auto") -> str
         spec_sha256=spec_digest(model),
         coordinates=_wrapped(repr(model.coordinate_names), 14, 4),
         # Only models with translational coordinates name them (other modules stay as they were).
-        translations=_translations_line(model),
+        translations=_translations_line(model) + _clamped_line(model),
         inputs=_wrapped(repr(model.input_names), 9, 4),
         parameters=_wrapped(repr(model.parameter_names), 13, 4),
         parameter_defaults=_wrapped(repr(tuple(p.default for p in model.parameters)), 21, 4),
@@ -354,6 +354,13 @@ def write_module(model: SymbolicModel, directory: str | Path, force: bool = Fals
     from .output_files import write_file
 
     return write_file(Path(directory) / f"{model.name}.py", generate_module(model, forward_dynamics), "-o", force)
+
+
+def _clamped_line(model: SymbolicModel) -> str:
+    """``\nCLAMPED = (...)``: the free coordinates whose values must stay in their ranges
+    (OpenSim's ``clamped``; checked on initial states by ``simulate``), or nothing."""
+    names = tuple(c.name for c in model.spec.coordinates if c.clamped and c.range is not None)
+    return f"\nCLAMPED = {_wrapped(repr(names), 10, 4)}" if names else ""
 
 
 def _translations_line(model: SymbolicModel) -> str:

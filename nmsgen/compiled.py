@@ -80,6 +80,9 @@ class CompiledModel:
     translations: tuple[str, ...] = ()
     #: Each muscle's output units, in the order of ``muscles`` (SI; "" if dimensionless).
     muscle_units: Mapping[str, tuple[str, ...]] = field(default_factory=lambda: MappingProxyType({}))
+    #: The coordinates clamped to their ranges (OpenSim's ``clamped``): an initial value outside
+    #: the range is refused by ``simulate``; nothing is clamped during a run.
+    clamped: tuple[str, ...] = ()
 
     @classmethod
     def from_module(cls, module: types.ModuleType, fold_parameters: bool | Sequence[float] = False
@@ -112,6 +115,7 @@ class CompiledModel:
                                             for name in module.MUSCLES}),
             translations=tuple(getattr(module, "TRANSLATIONS", ())),
             muscle_units=MappingProxyType({k: tuple(v) for k, v in getattr(module, "MUSCLE_UNITS", {}).items()}),
+            clamped=tuple(getattr(module, "CLAMPED", ())),
         )
         if folded is not None:
             model.check_parameter_vector(folded)

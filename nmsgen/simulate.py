@@ -498,6 +498,7 @@ def simulate_batch(model: CompiledModel, duration: float, output_step: float, x0
     if states0.shape[1] != model.n_states:
         raise ModelError(f"initial states need {model.n_states} columns, got {states0.shape[1]}")
     _check_finite("initial state", model.state_names, states0)
+    check_clamped(model, states0)
     input_blocks = [_input_matrix(model, s, grid) for s in repeat(schedules)]
     if c_code and not integrator(method).c_code:
         capable = " or ".join(f"method={k!r}" for k, v in INTEGRATORS.items() if v.c_code)
@@ -769,6 +770,28 @@ def _likely_causes(model: CompiledModel, state: np.ndarray, parameters: np.ndarr
     return causes
 
 
+#: OpenSim's tolerance on a clamped coordinate's default value (SimTK::SqrtEps).
+CLAMP_TOLERANCE = 1.4901161193847656e-08
+
+
+def check_clamped(model: CompiledModel, states) -> None:
+    """Raise :class:`~nmsgen.errors.ModelError` when a clamped coordinate (OpenSim's ``clamped``)
+    starts outside its range in any row of ``states`` (runs × states). OpenSim refuses such a
+    default value and clamps a value when it is set or the model assembled, but its forward
+    dynamics does not enforce the range; nmsgen clamps nothing, so it refuses the start."""
+    states = np.atleast_2d(states)
+    for name in model.clamped:
+        index = model.coordinates.index(name)
+        low, high = model.joint_ranges[index]
+        outside = np.nonzero((states[:, index] < low - CLAMP_TOLERANCE) | (states[:, index] > high + CLAMP_TOLERANCE))[0]
+        if len(outside):
+            run = f" (run {outside[0]})" if states.shape[0] > 1 else ""
+            unit = "m" if name in model.translations else "rad"
+            raise ModelError(f"initial state{run}: {name} = {states[outside[0], index]:g} {unit} lies outside its clamped "
+                             f"range [{low:g}, {high:g}] {unit}; nmsgen does not clamp it (OpenSim clamps only when a "
+                             "value is set or the model assembled, not in forward dynamics): start inside the range")
+
+
 def trajectory_warnings(trajectory: Trajectory, inputs: Schedule | None = None,
                         unlimited: Sequence[str] | None = None) -> list[str]:
     """One line per non-physical result of a finished run: each muscle whose fascicle or path
@@ -789,7 +812,9 @@ def trajectory_warnings(trajectory: Trajectory, inputs: Schedule | None = None,
                              f"({states[k, index]:.4g} m); it has no limit force")
                 continue
             lines.append(f"{name} leaves its range of motion [{math.degrees(bounds[0]):g}, {math.degrees(bounds[1]):g}] deg "
-                         f"at t = {time[k]:.6g} s ({math.degrees(states[k, index]):.4g} deg); it has no limit torque")
+                         f"at t = {time[k]:.6g} s ({math.degrees(states[k, index]):.4g} deg); it has no limit torque"
+                         + ("; clamped, but nothing clamps it during a run (as in OpenSim's forward dynamics)"
+                            if name in model.clamped else ""))
     if not model.muscles:
         return lines
     r = np.column_stack([model.input_vector(_inputs_at(inputs, t)) for t in time])

@@ -58,8 +58,10 @@ class Coordinate:
     the coordinate drives. ``initial_angle`` is the initial value in SI units (rad for a rotation,
     m for a translation; the property ``initial_value`` is the same number), ``range`` is
     ``(minimum, maximum)`` in the same unit or ``None``. A ``locked`` coordinate is held at its
-    initial value (not a degree of freedom); ``clamped`` marks a range enforced by the joint-limit
-    force when the joint has a ``limit_stiffness``.
+    initial value (not a degree of freedom). ``clamped`` is OpenSim's: the value must start inside
+    the range (``simulate`` refuses an initial state outside it, never clamping it); as in
+    OpenSim's forward dynamics nothing holds it there during a run (a joint's ``limit_stiffness``
+    gives a limit force, clamped or not).
     """
 
     name: str
