@@ -133,6 +133,32 @@ def test_two_pins_through_a_massless_cross_are_a_universal_joint(form):
             assert np.abs(ours - theirs).max() <= 1e-9 * max(1.0, np.abs(theirs).max()), (ours, theirs)
 
 
+# -- a massless carriage on a slider (the planar transform derivation): MuJoCo -----------------
+
+def carriage_spec() -> str:
+    return (HEAD.format(name="carriage") + seg("carriage", 0) + seg("pole", 0.8, (0.25, 0.02), 0.012)
+            + hinge("track", "ground", "carriage", (0.0, 0.1), 'type = "slider"\naxis = [0.8, 0.6, 0.0]\n')
+            + hinge("swing", "carriage", "pole", (0.05, 0.0)))
+
+
+def carriage_mjcf() -> str:
+    least = MUJOCO_MASSLESS
+    return (f'<mujoco><option gravity="0 {-G} 0"/><worldbody><body pos="0 0.1 0">'
+            f'<joint type="slide" axis="0.8 0.6 0"/><inertial pos="0 0 0" mass="{least}" diaginertia="{least} {least} '
+            f'{least}"/><body pos="0.05 0 0"><joint type="hinge" axis="0 0 1"/>'
+            '<inertial pos="0.25 0.02 0" mass="0.8" diaginertia="0.012 0.012 0.012"/></body></body></worldbody></mujoco>')
+
+
+def test_a_massless_carriage_on_a_slider_matches_mujoco():
+    compiled = nmsgen.build(nmsgen.parse_spec(carriage_spec(), "carriage.toml"))
+    rng = np.random.default_rng(8)
+    for _ in range(4):
+        q, u = np.array([rng.uniform(-0.5, 0.5), rng.uniform(-3, 3)]), rng.uniform(-2, 2, 2)
+        theirs = mujoco_accelerations(carriage_mjcf(), q, u)
+        ours = compiled.forward_dynamics(np.concatenate([q, u]))[2:]
+        assert np.abs(ours - theirs).max() <= 1e-9 * max(1.0, np.abs(theirs).max()), (ours, theirs)
+
+
 # -- chains with some massless links: MuJoCo ----------------------------------------------
 
 def chain_spec(lengths, masses, spatial: bool) -> str:
