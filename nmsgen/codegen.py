@@ -31,7 +31,7 @@ class _CasadiPrinter(PythonCodePrinter):
 
     _kf = {
         "sin": "ca.sin", "cos": "ca.cos", "tan": "ca.tan", "exp": "ca.exp", "log": "ca.log",
-        "Abs": "ca.fabs", "atan2": "ca.atan2", "tanh": "ca.tanh",
+        "Abs": "ca.fabs", "atan2": "ca.atan2", "atan": "ca.atan", "tanh": "ca.tanh",
     }
 
     def __init__(self, names: dict[sympy.Symbol, str]) -> None:
@@ -196,6 +196,10 @@ def generate_module(model: SymbolicModel, forward_dynamics: str = "auto") -> str
         names[parameter.symbol] = f"p[{i}]"
     for i, symbol in enumerate(model.muscle_forces):
         names[symbol] = f"muscle_force_{i}"
+    # Named intermediates of muscle paths (a wrapped path's length, moment arms, ...).
+    path_definitions = [(i.symbol, i.expression) for m in model.muscles.values() for i in m.intermediates]
+    for i, (symbol, _) in enumerate(path_definitions):
+        names[symbol] = f"path_{i}"
     n = len(model.coordinates)
     # The evaluation program (planar models) computes M and f through intermediate assignments;
     # without one (spatial models) the readable M and f are emitted as they are.
@@ -211,7 +215,7 @@ def generate_module(model: SymbolicModel, forward_dynamics: str = "auto") -> str
     point_program = model.point_program
     points_out = point_program.points if point_program is not None else model.points
     point_assignments = point_program.assignments if point_program is not None else ()
-    definitions_in = (muscle_definitions + list(assignments) + list(sources.assignments) + list(articulated)
+    definitions_in = (path_definitions + muscle_definitions + list(assignments) + list(sources.assignments) + list(articulated)
                       + list(point_assignments))
     outputs: list[sympy.Expr] = [expression for _, expression in definitions_in]
     outputs += [mass_matrix_out[i, j] for i, j in upper]

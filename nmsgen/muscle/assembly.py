@@ -15,6 +15,7 @@ import sympy
 
 from ..spec import Muscle
 from .model import Context, InitialStateError
+from .pathways import Intermediate
 from .outputs import OutputSchema
 from .registry import muscle_model
 
@@ -28,7 +29,8 @@ class MusculotendonModel:
     units of ``schema`` (SI units: lengths m, velocities m/s, forces N; force_length/
     force_velocity/activation dimensionless), including each crossed joint's moment arm (m) and
     torque (N m); ``equilibrium_residual`` (compliant tendon only) is the tendon force minus the
-    static fascicle force (zero fascicle velocity, N)."""
+    static fascicle force (zero fascicle velocity, N); ``intermediates`` the named intermediates
+    the expressions use (a wrapped path's: :class:`~.pathways.Intermediate`, in evaluation order)."""
 
     name: str
     force: sympy.Expr
@@ -42,6 +44,13 @@ class MusculotendonModel:
     fascicle_length_state: sympy.Symbol | None
     schema: OutputSchema
     model: str
+    intermediates: tuple[Intermediate, ...] = ()
+
+    def initial_values(self) -> dict[sympy.Symbol, sympy.Float]:
+        """The states' and the intermediates' values at the initial state."""
+        values = {state: sympy.Float(value) for state, value in zip(self.states, self.initial)}
+        values.update({i.symbol: sympy.Float(i.initial) for i in self.intermediates})
+        return values
 
 
 def build(muscle: Muscle, context: Context) -> MusculotendonModel:
@@ -61,4 +70,5 @@ def build(muscle: Muscle, context: Context) -> MusculotendonModel:
     return MusculotendonModel(
         muscle.name, force, pathway.moment_arms, pathway.states + dynamics.states,
         pathway.rates + dynamics.rates, pathway.initial + dynamics.initial, pathway.inputs + dynamics.inputs,
-        dict(zip(schema.names, values)), residual, dynamics.fascicle_length_state, schema, muscle.model)
+        dict(zip(schema.names, values)), residual, dynamics.fascicle_length_state, schema, muscle.model,
+        pathway.intermediates)

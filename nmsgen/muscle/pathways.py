@@ -27,7 +27,8 @@ import sympy
 from ..spec import Muscle
 from ..spec.records import ConditionalPathPoint, MovingPathPoint, PathPoint, WrapCylinder
 from ..symbolic.functions import function_expression
-from .wrapping import Held, Step, rotation_xyz, wrapped_length_function
+from ..parameters import upright
+from .wrapping import rotation_xyz, wrapped_segment
 
 
 class PathContext(Protocol):
@@ -35,6 +36,7 @@ class PathContext(Protocol):
 
     coordinates: tuple[sympy.Symbol, ...]
     speeds: tuple[sympy.Symbol, ...]
+    joint_names: tuple[str, ...]
 
     def parameter(self, owner: str, quantity: str, letter: str, default: float) -> sympy.Symbol: ...
     def symbol(self, name: str, letter: str, owner: str, extra: str = "") -> sympy.Symbol: ...
@@ -48,7 +50,8 @@ class PathContext(Protocol):
 class Pathway:
     """Path length ``length`` (m), its rate ``rate`` (m/s), ``moment_arms`` (m, one per
     coordinate, r = −∂L/∂q), the ``states`` it adds with their ``rates`` and ``initial`` values,
-    and the model ``inputs`` it reads."""
+    the model ``inputs`` it reads, and the named ``intermediates`` its expressions use (in
+    evaluation order: :class:`Intermediate`)."""
 
     length: sympy.Expr
     rate: sympy.Expr
@@ -57,6 +60,7 @@ class Pathway:
     rates: tuple[sympy.Expr, ...] = ()
     initial: tuple[float, ...] = ()
     inputs: tuple[sympy.Symbol, ...] = ()
+    intermediates: tuple["Intermediate", ...] = ()
 
 
 #: ``initial_path_length(geometric)``: the muscle model's path length (m) at the initial posture,
@@ -146,30 +150,61 @@ def _cylinder_frame(context: PathContext, wrap: WrapCylinder) -> tuple[sympy.Mat
     return centre, sympy.Matrix.hstack(*axes)
 
 
-def _segment(a: sympy.Matrix, b: sympy.Matrix, wrap: tuple | None, context: PathContext
-             ) -> tuple[sympy.Expr, list[sympy.Expr], float]:
-    """The length of the path segment from ``a`` to ``b`` (world, m), over ``wrap`` (its record,
-    centre and axes) when one applies to it: the length, its gradient with respect to the
-    coordinates, and its value at the initial state."""
-    if wrap is None:
-        length = sympy.sqrt(sum((bi - ai) ** 2 for ai, bi in zip(a, b)))
-        return length, [sympy.diff(length, q) for q in context.coordinates], context.at_initial_state(length)
+@dataclass(frozen=True)
+class Intermediate:
+    """A named intermediate of a pathway: ``symbol`` = ``expression`` (in the coordinates, the
+    parameters and earlier intermediates), and its value ``initial`` at the initial state."""
+
+    symbol: sympy.Symbol
+    expression: sympy.Expr
+    initial: float
+
+
+class _Intermediates:
+    """Collects a muscle's intermediates in evaluation order (each evaluated at the initial state)."""
+
+    def __init__(self, context: PathContext, owner: str) -> None:
+        self.context, self.owner = context, owner
+        self.recorded: list[Intermediate] = []
+        self.values: dict[sympy.Symbol, sympy.Expr] = {u: sympy.S.Zero for u in context.speeds}   # at rest
+
+    def define(self, name: str, letter: str, extra: str, expression: sympy.Expr) -> sympy.Symbol:
+        symbol = self.context.symbol(f"{self.owner}.{name}", letter, self.owner, extra)
+        value = self.context.at_initial_state(sympy.sympify(expression).xreplace(self.values))
+        self.recorded.append(Intermediate(symbol, expression, value))
+        self.values[symbol] = sympy.Float(value)
+        return symbol
+
+    def initial(self, expression: sympy.Expr) -> float:
+        return self.context.at_initial_state(sympy.sympify(expression).xreplace(self.values))
+
+
+def _straight(a: sympy.Matrix, b: sympy.Matrix, context: PathContext) -> tuple[sympy.Expr, list[sympy.Expr]]:
+    """The length of the straight segment from ``a`` to ``b`` (world, m) and its gradient with
+    respect to the coordinates."""
+    length = sympy.sqrt(sum((bi - ai) ** 2 for ai, bi in zip(a, b)))
+    return length, [sympy.diff(length, q) for q in context.coordinates]
+
+
+def _wrapped(a: sympy.Matrix, b: sympy.Matrix, wrap: tuple, tag: str, named: _Intermediates,
+             context: PathContext) -> tuple[sympy.Expr, list[sympy.Expr]]:
+    """The length of the segment from ``a`` to ``b`` (world, m) over ``wrap`` (its record, centre
+    and axes) and its gradient with respect to the coordinates: the end points in the cylinder's
+    frame and the wrap's quantities are named intermediates (``<muscle>.<tag>.<quantity>``), and
+    the gradient is the chain rule through the end points' coordinates."""
     cylinder, centre, axes = wrap
     local = list(axes.T * (a - centre)) + list(axes.T * (b - centre))
-    symbols, value, gradient = wrapped_length_function(cylinder.radius, cylinder.length, cylinder.quadrant)
-    at = dict(zip(symbols, local))
-    start = value.xreplace({s: context.at_initial_state(e) for s, e in at.items()})
-    with sympy.evaluate(False):     # substituted as they are, and held (SymPy's queries are slow)
-        outer = [Held(g.xreplace(at)) for g in gradient]
-        substituted = Held(value.xreplace(at))
-    chain = [sympy.Add(*(o * sympy.diff(e, q) for o, e in zip(outer, local))) for q in context.coordinates]
-    return substituted, chain, float(start)
+    extra = upright(tag)
+    ends = [named.define(f"{tag}.{end}_{axis}", f"{axis}_{end.upper()}", extra, e)
+            for (end, axis), e in zip([(e, a) for e in "pq" for a in "xyz"], local)]
 
+    def define(quantity: str, letter: str, expression: sympy.Expr) -> sympy.Symbol:
+        return named.define(f"{tag}.{quantity}", letter, extra, expression)
 
-class PathLength(Held):
-    """A path length (m) held unevaluated (:class:`~.wrapping.Held`), positive."""
-
-    is_positive = True
+    length, gradient = wrapped_segment(ends[:3], ends[3:], sympy.Float(cylinder.radius), sympy.Float(cylinder.length),
+                                       cylinder.quadrant, define)
+    chain = [sympy.Add(*(g * sympy.diff(e, q) for g, e in zip(gradient, local))) for q in context.coordinates]
+    return length, chain
 
 
 def via_points(muscle: Muscle, context: PathContext, initial_path_length: InitialPathLength) -> Pathway:
@@ -178,31 +213,43 @@ def via_points(muscle: Muscle, context: PathContext, initial_path_length: Initia
 
     A conditional point k has a weight w_k(q) (:func:`conditional_weight`; others 1), and
     L = Σ_{a<b} w_a w_b Π_{a<c<b} (1 − w_c) ℓ(a, b), ℓ the length from point a to point b: with
-    weights 0 or 1 exactly the segments between consecutive active points, as OpenSim."""
+    weights 0 or 1 exactly the segments between consecutive active points, as OpenSim.
+
+    With a wrap cylinder (or a conditional point, or a spline) the path's length, rate and moment arms are named intermediates
+    (``<muscle>.path.length``, ``.lengthening_speed``, ``.moment_arm.<coordinate>``) defined,
+    with the wrap's own (:func:`~.wrapping.wrapped_segment`), in :attr:`Pathway.intermediates`:
+    the muscle model is built on those symbols, and code generation assigns them in order."""
     name = muscle.name
     points = [_point(context, name, k, v) for k, v in enumerate(muscle.path)]
     weights = [conditional_weight(context.coordinates[context.joint_index(v.coordinate)], *v.range)
                if isinstance(v, ConditionalPathPoint) else sympy.S.One for v in muscle.path]
     wraps = [(w, *_cylinder_frame(context, w)) for w in muscle.wraps]
-    length, start = sympy.S.Zero, 0.0
+    named = _Intermediates(context, name)
+    length = sympy.S.Zero
     gradient = [sympy.S.Zero for _ in context.coordinates]
     for a in range(len(points)):
         for b in range(a + 1, len(points)):
             weight = weights[a] * weights[b] * sympy.Mul(*(1 - weights[c] for c in range(a + 1, b)))
             wrap = next((w for w in wraps if w[0].between[0] <= a and b <= w[0].between[1]), None)
-            segment, slope, initial = _segment(points[a], points[b], wrap, context)
+            if wrap is None:
+                segment, slope = _straight(points[a], points[b], context)
+            else:
+                segment, slope = _wrapped(points[a], points[b], wrap, f"wrap_{a}_{b}", named, context)
             length += weight * segment
-            start += context.at_initial_state(weight) * initial
             gradient = [g + weight * s + sympy.diff(weight, q) * segment
                         for g, s, q in zip(gradient, slope, context.coordinates)]
             if weights[b] == 1:
                 break
-    initial_path_length(start if wraps else context.at_initial_state(length))
+    initial_path_length(named.initial(length))
     rate = sympy.Add(*(g * u for g, u in zip(gradient, context.speeds)))
     arms = tuple(-g for g in gradient)
-    if length.has(sympy.Piecewise, Held, Step):
-        length, rate, arms = PathLength(length), Held(rate), tuple(Held(r) if r != 0 else r for r in arms)
-    return Pathway(length, rate, arms)
+    if not wraps and not length.has(sympy.Piecewise):
+        return Pathway(length, rate, arms)
+    length = named.define("path.length", "L", "", length)
+    rate = named.define("path.lengthening_speed", r"\dot{L}", "", rate)
+    arms = tuple(named.define(f"path.moment_arm.{c}", "r", upright(c), arm) if arm != 0 else arm
+                 for c, arm in zip(context.joint_names, arms))
+    return Pathway(length, rate, arms, intermediates=tuple(named.recorded))
 
 
 def prescribed(muscle: Muscle, context: PathContext, initial_path_length: InitialPathLength) -> Pathway:

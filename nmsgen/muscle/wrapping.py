@@ -39,6 +39,7 @@ exceed this one (README, "Muscle paths").
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import Callable, Sequence
 
 import sympy
 
@@ -46,33 +47,9 @@ import sympy
 #: is taken (a point inside the cylinder): keeps every term finite (the length changes by < 1e-15 m).
 _SURFACE_FLOOR = 1e-16
 
-
-class Held(sympy.Function):
-    """An expression held unevaluated, real and finite: SymPy's assumption queries (signs, zeros,
-    finiteness) on expressions containing it stop here instead of walking a large wrapped path
-    (which takes minutes). Prints as its expression (Python/CasADi, LaTeX), evaluates and
-    differentiates as it."""
-
-    is_real = True
-    is_finite = True
-
-    def fdiff(self, argindex: int = 1) -> sympy.Expr:
-        return sympy.S.One
-
-    def _eval_conjugate(self) -> sympy.Expr:
-        return self
-
-    def as_real_imag(self, deep: bool = True, **hints) -> tuple[sympy.Expr, sympy.Expr]:
-        return self, sympy.S.Zero
-
-    def _eval_evalf(self, prec: int) -> sympy.Expr:
-        return self.args[0].evalf(prec)
-
-    def _pythoncode(self, printer) -> str:
-        return f"({printer._print(self.args[0])})"     # parenthesized: printed inside products and powers
-
-    def _latex(self, printer) -> str:
-        return rf"\left({printer._print(self.args[0])}\right)"
+#: ``define(quantity, letter, expression)``: a named intermediate equal to ``expression`` (a model
+#: symbol whose assignment the caller records, or the expression itself to inline it).
+Define = Callable[[str, str, sympy.Expr], sympy.Expr]
 
 
 class Step(sympy.Function):
@@ -115,53 +92,56 @@ def _either(a: sympy.Expr, b: sympy.Expr) -> sympy.Expr:
     return a + b - a * b
 
 
-def _tangent(rho2: sympy.Expr, radius: sympy.Expr) -> tuple[sympy.Expr, sympy.Expr]:
-    """The tangent length t = √(ρ² − R²) from a point at squared distance ρ² from the axis, and
-    the angle α = atan2(t, R) between the point's and the tangent point's directions."""
+def _inline(quantity: str, letter: str, expression: sympy.Expr) -> sympy.Expr:
+    return expression
+
+
+def _tangent(rho2: sympy.Expr, radius: sympy.Expr) -> sympy.Expr:
+    """The tangent length t = √(ρ² − R²) from a point at squared distance ρ² from the axis."""
     excess = rho2 - radius ** 2
-    tangent = sympy.sqrt(Step(excess) * excess + _SURFACE_FLOOR * radius ** 2)
-    return tangent, sympy.atan2(tangent, radius)
+    return sympy.sqrt(Step(excess) * excess + _SURFACE_FLOOR * radius ** 2)
 
 
-def wrapped_segment_length(p: sympy.Matrix, q: sympy.Matrix, radius: sympy.Expr, length: sympy.Expr,
-                           quadrant: str) -> sympy.Expr:
+def wrapped_segment(p: Sequence[sympy.Expr], q: Sequence[sympy.Expr], radius: sympy.Expr, length: sympy.Expr,
+                    quadrant: str, define: Define = _inline) -> tuple[sympy.Expr, tuple[sympy.Expr, ...]]:
     """The length (m) of the segment from ``p`` to ``q`` (3-vectors in the cylinder's frame, m)
-    over a cylinder of ``radius`` and ``length`` (m) whose allowed side is ``quadrant``."""
-    return _wrap(p, q, radius, length, quadrant)[0]
+    over a cylinder of ``radius`` and ``length`` (m) whose allowed side is ``quadrant``, and its
+    gradient with respect to (p, q) (six components, dimensionless). Intermediates (tangent
+    lengths, angles, the arc, the conditions) go through ``define`` (:data:`Define`).
 
-
-def _wrap(p: sympy.Matrix, q: sympy.Matrix, radius: sympy.Expr, length: sympy.Expr,
-          quadrant: str) -> tuple[sympy.Expr, tuple[sympy.Expr, ...]]:
-    """The wrapped length and its gradient with respect to (p, q). The gradient of a shortest
-    path with respect to an end point is the unit vector from its tangent point to that end
-    (envelope theorem), so it is written down rather than differentiated."""
+    The gradient of a shortest path with respect to an end point is the unit vector from its
+    tangent point to that end (the envelope theorem: the contact points are optimal), so it is
+    written down rather than differentiated; it is the exact derivative of the length."""
     px, py, pz = p
     qx, qy, qz = q
-    straight = sympy.sqrt((qx - px) ** 2 + (qy - py) ** 2 + (qz - pz) ** 2)
-    rho_p2, rho_q2 = px ** 2 + py ** 2, qx ** 2 + qy ** 2
-    t_p, alpha_p = _tangent(rho_p2, radius)
-    t_q, alpha_q = _tangent(rho_q2, radius)
-    turn = sympy.atan2(px * qy - py * qx, px * qx + py * qy)      # Δφ, in (−π, π]
-    ccw = turn - alpha_p - alpha_q
-    cw = -turn - alpha_p - alpha_q
+    straight = define("straight_length", r"\ell_{s}", sympy.sqrt((qx - px) ** 2 + (qy - py) ** 2 + (qz - pz) ** 2))
+    rho_p2 = define("rho_p2", r"\rho^{2}_{P}", px ** 2 + py ** 2)
+    rho_q2 = define("rho_q2", r"\rho^{2}_{Q}", qx ** 2 + qy ** 2)
+    t_p = define("tangent_p", "t_P", _tangent(rho_p2, radius))
+    t_q = define("tangent_q", "t_Q", _tangent(rho_q2, radius))
+    alpha_p = define("angle_p", r"\alpha_P", sympy.atan2(t_p, radius))
+    alpha_q = define("angle_q", r"\alpha_Q", sympy.atan2(t_q, radius))
+    turn = define("turn", r"\Delta\varphi", sympy.atan2(px * qy - py * qx, px * qx + py * qy))   # in (−π, π]
     crosses = Step(sympy.Abs(turn) - alpha_p - alpha_q)
-    (p_a, p_b), (q_a, q_b) = _candidates(p, t_p, rho_p2, radius), _candidates(q, t_q, rho_q2, radius)
+    p_a, p_b = _candidates(px, py, t_p, rho_p2, radius, "p", define)
+    q_a, q_b = _candidates(qx, qy, t_q, rho_q2, radius, "q", define)
     if quadrant == "all":
         counter_clockwise = Step(turn)
         wraps = crosses
     else:
         counter_clockwise, wraps = _constrained(p, q, quadrant, crosses, (p_a, p_b), (q_a, q_b))
+    counter_clockwise = define("counter_clockwise", r"s_{\circlearrowleft}", counter_clockwise)
     # The arc in the chosen direction, taken in (0, 2π]: π + atan2(sin(x − π), cos(x − π)).
-    chosen = counter_clockwise * ccw + (1 - counter_clockwise) * cw
-    arc = sympy.pi + sympy.atan2(-sympy.sin(chosen), -sympy.cos(chosen))
-    planar = t_p + radius * arc + t_q
+    chosen = counter_clockwise * (turn - alpha_p - alpha_q) + (1 - counter_clockwise) * (-turn - alpha_p - alpha_q)
+    arc = define("arc", r"\theta", sympy.pi + sympy.atan2(-sympy.sin(chosen), -sympy.cos(chosen)))
+    planar = define("unrolled_width", "w", t_p + radius * arc + t_q)
     rise = qz - pz
-    wrapped = sympy.sqrt(planar ** 2 + rise ** 2)
+    wrapped = define("wrapped_length", r"\ell_{w}", sympy.sqrt(planar ** 2 + rise ** 2))
     half = length / 2
     on_cylinder = _either(Step(half - sympy.Abs(pz + rise * t_p / planar)),
                           Step(half - sympy.Abs(pz + rise * (t_p + radius * arc) / planar)))
     outside = Step(rho_p2 - radius ** 2) * Step(rho_q2 - radius ** 2)
-    engaged = outside * wraps * on_cylinder
+    engaged = define("engaged", "s", outside * wraps * on_cylinder)
     # Gradients: of the straight segment, and of the wrapped path (tangent point -> end point).
     along = [(pi - qi) / straight for pi, qi in zip(p, q)]
     straight_gradient = along + [-a for a in along]
@@ -169,20 +149,25 @@ def _wrap(p: sympy.Matrix, q: sympy.Matrix, radius: sympy.Expr, length: sympy.Ex
     last = [counter_clockwise * b + (1 - counter_clockwise) * a for a, b in zip(q_a, q_b)]
     wrapped_gradient = ([(c - t) * planar / (t_p * wrapped) for c, t in zip((px, py), first)] + [-rise / wrapped]
                         + [(c - t) * planar / (t_q * wrapped) for c, t in zip((qx, qy), last)] + [rise / wrapped])
-    gradient = tuple(s + engaged * (w - s) for s, w in zip(straight_gradient, wrapped_gradient))
-    return straight + engaged * (wrapped - straight), gradient
+    gradient = tuple(define(f"gradient_{end}{axis}", rf"g_{{{end}{axis}}}", s + engaged * (w - s))
+                     for (end, axis), s, w in zip([(e, a) for e in "pq" for a in "xyz"], straight_gradient,
+                                                  wrapped_gradient))
+    return define("length", r"\ell", straight + engaged * (wrapped - straight)), gradient
 
 
-def _candidates(point: sympy.Matrix, t: sympy.Expr, rho2: sympy.Expr, radius: sympy.Expr) -> tuple[tuple, tuple]:
-    """The tangent points (x, y) from ``point`` at φ + α (counter-clockwise side, OpenSim's
+def _candidates(x: sympy.Expr, y: sympy.Expr, t: sympy.Expr, rho2: sympy.Expr, radius: sympy.Expr, end: str,
+                define: Define) -> tuple[tuple, tuple]:
+    """The tangent points (x, y) from the point (x, y) at φ + α (counter-clockwise side, OpenSim's
     ``r1a``) and φ − α (``r1b``)."""
-    x, y = point[0], point[1]
     scale = radius / rho2
-    return ((scale * (radius * x - t * y), scale * (radius * y + t * x)),
-            (scale * (radius * x + t * y), scale * (radius * y - t * x)))
+    a = (scale * (radius * x - t * y), scale * (radius * y + t * x))
+    b = (scale * (radius * x + t * y), scale * (radius * y - t * x))
+    end_letter = end.upper()
+    return (tuple(define(f"tangent_point_{end}_ccw_{axis}", rf"{axis}_{{T{end_letter}+}}", v) for axis, v in zip("xy", a)),
+            tuple(define(f"tangent_point_{end}_cw_{axis}", rf"{axis}_{{T{end_letter}-}}", v) for axis, v in zip("xy", b)))
 
 
-def _constrained(p: sympy.Matrix, q: sympy.Matrix, quadrant: str, crosses: sympy.Expr,
+def _constrained(p: Sequence[sympy.Expr], q: Sequence[sympy.Expr], quadrant: str, crosses: sympy.Expr,
                  tangents_p: tuple, tangents_q: tuple) -> tuple[sympy.Expr, sympy.Expr]:
     """OpenSim's wrap with a quadrant: the 0/1 conditions (counter-clockwise, wraps)."""
     axis = 0 if quadrant[1] == "x" else 1
@@ -213,13 +198,11 @@ def _constrained(p: sympy.Matrix, q: sympy.Matrix, quadrant: str, crosses: sympy
 @lru_cache(maxsize=64)
 def wrapped_length_function(radius: float, length: float, quadrant: str
                             ) -> tuple[tuple[sympy.Symbol, ...], sympy.Expr, tuple[sympy.Expr, ...]]:
-    """The wrapped length as an expression of six symbols (the end points' coordinates in the
-    cylinder's frame, m) and its gradient with respect to them: a model substitutes its points
-    and applies the chain rule, which keeps the derivation fast (differentiating the substituted
-    ``Piecewise`` directly is slow in SymPy)."""
+    """The wrapped length as one expression of six symbols (the end points' coordinates in the
+    cylinder's frame, m) and its gradient with respect to them, every intermediate inlined (for
+    checks; a model keeps them as named assignments)."""
     symbols = sympy.symbols("p_x p_y p_z q_x q_y q_z", real=True, cls=sympy.Dummy)
-    value, gradient = _wrap(sympy.Matrix(symbols[:3]), sympy.Matrix(symbols[3:]), sympy.Float(radius),
-                            sympy.Float(length), quadrant)
+    value, gradient = wrapped_segment(symbols[:3], symbols[3:], sympy.Float(radius), sympy.Float(length), quadrant)
     return symbols, value, gradient
 
 
@@ -230,4 +213,4 @@ def rotation_xyz(angles: tuple[float, float, float]) -> sympy.Matrix:
     return (sympy.rot_axis1(rx).T * sympy.rot_axis2(ry).T * sympy.rot_axis3(rz).T)
 
 
-__all__ = ["Held", "Step", "rotation_xyz", "wrapped_length_function", "wrapped_segment_length"]
+__all__ = ["Define", "Step", "rotation_xyz", "wrapped_length_function", "wrapped_segment"]

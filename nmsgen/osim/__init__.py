@@ -22,7 +22,7 @@ from ..version import __version__
 from . import toml_text
 from .context import ImportContext
 from .document import load_document
-from .muscles import import_muscles, without_spatial_wraps
+from .muscles import import_muscles
 from .skeleton import import_skeleton
 from .xml_reading import MAX_FILE_BYTES, OsimError, parse_xml
 
@@ -76,7 +76,6 @@ def import_osim_bytes(data: bytes, file: str, skeleton: bool = False) -> Importe
             context.skip(f"left out by --skeleton: {len(forces)} forces ({', '.join(forces)})")
     else:
         muscles = import_muscles(context, bones)
-        muscles = without_spatial_wraps(context, bones, muscles, file)
     for set_tag in ("MarkerSet", "ContactGeometrySet", "ProbeSet", "ControllerSet", "ComponentSet"):
         members = document.set_members(set_tag)
         if members:

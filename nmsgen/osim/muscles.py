@@ -40,9 +40,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import SpecError
-from ..spec.muscles import SPATIAL_WRAP_PROBLEM
-from ..spec.validation import validate_spec
 from .context import ImportContext
 from .document import FRAME_TYPES, Component
 from .functions import function_element, shifted, spec_function
@@ -265,27 +262,4 @@ def _wraps(context: ImportContext, skeleton: Skeleton, force: Component, path: C
     return wraps
 
 
-def without_spatial_wraps(context: ImportContext, skeleton: Skeleton, muscles: list[dict], file: str) -> list[dict]:
-    """The muscles, their wraps left out and listed when the model is spatial (nmsgen refuses a wrap
-    cylinder there: :data:`nmsgen.spec.muscles.SPATIAL_WRAP_PROBLEM`)."""
-    if not any("wrap" in m for m in muscles):
-        return muscles
-    trial = {"model": {"name": "imported"}, "segments": skeleton.segments, "joints": skeleton.joints,
-             "couplers": skeleton.couplers, "muscles": [{k: v for k, v in m.items() if k != "wrap"} for m in muscles]}
-    try:
-        spatial = validate_spec({k: v for k, v in trial.items() if v}, file).spatial
-    except SpecError:
-        return muscles      # the spec's own error is reported when it is read
-    if not spatial:
-        return muscles
-    kept = []
-    for muscle in muscles:
-        if "wrap" in muscle:
-            source, _, wrapped = muscle["source"].partition("; wraps over ")
-            context.skip(f"{muscle['name']}: wraps over {wrapped}, not imported ({SPATIAL_WRAP_PROBLEM})")
-            muscle = {k: v for k, v in muscle.items() if k != "wrap"} | {"source": source}
-        kept.append(muscle)
-    return kept
-
-
-__all__ = ["DEFAULTS", "MUSCLE_TYPES", "import_muscles", "without_spatial_wraps"]
+__all__ = ["DEFAULTS", "MUSCLE_TYPES", "import_muscles"]

@@ -106,8 +106,7 @@ def with_sensors(model: MusculotendonModel, afferents: tuple[str, ...], context:
     if not afferents:
         return model
     name, outputs = model.name, model.outputs
-    at_start = {state: sympy.Float(value) for state, value in zip(model.states, model.initial)}
-    initial_length = context.at_initial_state(sympy.sympify(outputs["fascicle_length"]).xreplace(at_start))
+    initial_length = context.at_initial_state(sympy.sympify(outputs["fascicle_length"]).xreplace(model.initial_values()))
     spindles = [a for a in afferents if a != "Ib"]
     fusimotor = context.symbol(f"{name}.fusimotor", r"\gamma", name) if spindles else sympy.S.Zero
     sensed = SensedMuscle(name, outputs["fascicle_length"], outputs["fascicle_velocity"],
@@ -128,4 +127,4 @@ def with_sensors(model: MusculotendonModel, afferents: tuple[str, ...], context:
     inputs = model.inputs + ((fusimotor,) if spindles else ())
     return MusculotendonModel(name, model.force, model.moment_arms, model.states, model.rates, model.initial, inputs,
                               {**outputs, **added}, model.equilibrium_residual, model.fascicle_length_state,
-                              extended, model.model)
+                              extended, model.model, model.intermediates)

@@ -536,17 +536,3 @@ def check_path_coordinates(v: Checker, entries: list[tuple[str, Any]], muscles: 
                 raise v.fail(f"{v.labelled(item, field)}.path[{k}].coordinate",
                              f"no coordinate named '{name}'; the model's coordinates are "
                              f"{', '.join(sorted(coordinates)) or 'none'}")
-
-
-#: Why a wrap cylinder is refused in a spatial model (README, "Muscle paths").
-SPATIAL_WRAP_PROBLEM = ("a wrap cylinder in a spatial (3-D) model is not supported yet: SymPy does not finish "
-                        "evaluating the wrapped length inside the muscle model (wraps work in planar models)")
-
-
-def check_wraps_are_planar(v: Checker, entries: list[tuple[str, Any]], spec: Spec) -> None:
-    """Refuse wrapping cylinders in a spatial model (:data:`SPATIAL_WRAP_PROBLEM`)."""
-    if not spec.spatial:
-        return
-    for (field, item), muscle in zip(entries, spec.muscles):
-        if muscle.wraps:
-            raise v.fail(f"{v.labelled(item, field)}.wrap", SPATIAL_WRAP_PROBLEM)

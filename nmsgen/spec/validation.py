@@ -23,7 +23,7 @@ from .joints import (
     transform_joint,
     validate_couplers,
 )
-from .muscles import check_path_coordinates, check_wraps_are_planar, validate_muscle
+from .muscles import check_path_coordinates, validate_muscle
 from .records import Coordinate, Joint, JointLimit, NamedPoint, PointForce, PointMass, Position, Segment, Spec
 from .reflexes import validate_reflexes
 
@@ -119,7 +119,6 @@ def validate_spec(data: dict, file: str) -> Spec:
     spec = Spec(file=file, name=name, description=description, gravity=gravity, segments=segments, joints=joints,
                 point_masses=point_masses, points=points, forces=forces, muscles=muscles, couplers=couplers,
                 reflexes=reflexes)
-    check_wraps_are_planar(v, _entries(v, data, "muscles"), spec)
     return spec
 
 

@@ -60,7 +60,7 @@ def check_initial_fascicle(spec: Spec, index: int, model: assembly.Musculotendon
     """Refuse a muscle whose fascicle starts outside :data:`INITIAL_FASCICLE_RANGE` (0.1 L0 to
     3 Lmax), saying why (the whole via-point path counted as fascicle, a tendon as long as the path)."""
     muscle = spec.muscles[index]
-    at_start = {state: sympy.Float(value) for state, value in zip(model.states, model.initial)}
+    at_start = model.initial_values()
     fascicle = derivation.at_initial_state(sympy.sympify(model.outputs["fascicle_length"]).xreplace(at_start))
     path = derivation.at_initial_state(sympy.sympify(model.outputs["path_length"]).xreplace(at_start))
     L0, Lmax = muscle.optimal_fascicle_length, muscle.max_fascicle_length

@@ -225,6 +225,9 @@ def check_initial_state(model: SymbolicModel) -> None:
     when one is not finite or M is singular."""
     spec = model.spec
     values = _initial_values(model)
+    for muscle in model.muscles.values():
+        for intermediate in muscle.intermediates:
+            values[intermediate.symbol] = sympy.Float(_number(intermediate.expression, values))
     for index, (symbol, expression) in enumerate(model.muscle_forces.items()):
         if not _finite_in_double(expression, values):
             raise SpecError(spec.file, f"muscles[{index}] ({spec.muscles[index].name})",

@@ -193,8 +193,8 @@ def test_muscles_map_onto_de_groote_with_substitution():
 
 
 def test_conditional_moving_points_and_wraps():
-    """An imported model is spatial (full inertias), where wrap cylinders are refused: the importer
-    lists the cylinder, with the reason, instead of writing it."""
+    """An imported model is spatial (full inertias): its WrapCylinder is written as a wrap (the
+    file's values, OpenSim's range -1 -1 the whole path), the WrapSphere listed as not imported."""
     wraps = ('<WrapCylinder name="cyl"><translation>0 -0.3 0</translation><xyz_body_rotation>0 0 0.2</xyz_body_rotation>'
              '<quadrant>-x</quadrant><radius>0.02</radius><length>0.1</length></WrapCylinder>'
              '<WrapSphere name="ball"><radius>0.03</radius></WrapSphere>')
@@ -224,10 +224,11 @@ def test_conditional_moving_points_and_wraps():
                                  "x": {"type": "simm_spline", "x": [0.0, 1.0], "y": [0.0, 0.1]},
                                  "y": {"type": "constant", "value": 0.02},
                                  "z": {"type": "linear", "slope": 0.1, "intercept": 0.0}}
-    assert "wrap" not in muscle and "wraps over" not in muscle["source"]
-    [listed] = [s for s in imported.not_imported if "WrapCylinder" in s]
-    assert listed.startswith("m: wraps over /bodyset/upper/wrapobjectset/cyl (WrapCylinder), not imported")
-    assert "spatial (3-D) model is not supported yet" in listed
+    assert muscle["wrap"] == [{"kind": "cylinder", "segment": "upper", "radius": 0.02, "length": 0.1,
+                               "location": [0.0, -0.3, 0.0], "orientation": [0.0, 0.0, 0.2], "quadrant": "-x",
+                               "between": [0, 2]}]
+    assert muscle["source"].endswith("; wraps over /bodyset/upper/wrapobjectset/cyl (WrapCylinder)")
+    assert not [s for s in imported.not_imported if "WrapCylinder" in s]
     [skipped] = [s for s in imported.not_imported if "WrapSphere" in s]
     assert "/bodyset/upper/wrapobjectset/ball (WrapSphere)" in skipped and "/forceset/m" in skipped
 

@@ -82,9 +82,6 @@ CASES = [
      "muscles[0] (m).wrap[1].between", "overlap"),
     ("wrap_without_path", 'origin = "bench"\ninsertion = "lever"\nmoment_arms = { pivot = 0.03 }\npath_length = 0.3\n'
                           f'wrap = [ {{ {CYLINDER} }} ]', "muscles[0] (m).wrap", "only a muscle with a path"),
-    ("wrap_in_spatial_model", f'path = [ {FIRST}, {{ segment = "lever", position = [0.2, 0.03, 0.01] }} ]\n'
-                              f'wrap = [ {{ {CYLINDER} }} ]',
-     "muscles[0] (m).wrap", "a wrap cylinder in a spatial (3-D) model is not supported yet"),
     ("wrap_location_two", f'path = [ {FIRST}, {LAST} ]\nwrap = [ {{ {CYLINDER}, location = [0.0, 0.0] }} ]',
      "muscles[0] (m).wrap[0].location", "three numbers"),
 ]
