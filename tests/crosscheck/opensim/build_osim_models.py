@@ -16,7 +16,10 @@ Models: ``arm`` (two pin joints, path-point DeGrooteFregly2016 muscles), ``spati
 universal joints, full inertia tensors, a weld), ``planar_base`` (a PlanarJoint floating base),
 ``spline_knee`` (a CustomJoint whose translations are SimmSplines of the knee angle, with a
 ConditionalPathPoint and a MovingPathPoint), ``coupler`` (a CoordinateCouplerConstraint),
-``wrapped`` (a muscle over a WrapCylinder).
+``wrapped`` and ``wrapped_spatial`` (a muscle over a WrapCylinder at the elbow, in-plane and
+helical; their elbows also sampled on a grid so that the wrap is on in some states and off in
+others; ``paths`` then also gives each muscle's ``straight_length``, the polyline through its
+points, which OpenSim's length exceeds exactly where the wrap is active).
 """
 import json
 import sys
@@ -206,25 +209,57 @@ def coupler():
     return model
 
 
-def wrapped():
-    model = arm()
-    model.setName("wrapped")
-    upper = model.getBodySet().get("upper_arm")
+def wrapped_arm(name, cylinder_rotation, quadrant, origin, insertion, shoulder):
+    """Two links (a shoulder ``shoulder``: "pin" or "gimbal"; a pin elbow about z) and one muscle
+    from ``origin`` on the upper arm to ``insertion`` on the forearm over a WrapCylinder at the
+    elbow (radius 0.03 m, on the upper arm, rotated by ``cylinder_rotation``)."""
+    model = osim.Model()
+    model.setName(name)
+    model.setGravity(vec(0, -G, 0))
+    upper = body(model, "upper_arm", 2.1, (0.012, -0.16, 0.004), (0.021, 0.0032, 0.0205, 0.0004, 0.0002, 0.0003))
+    fore = body(model, "forearm", 1.3, (0.008, -0.13, -0.003), (0.011, 0.0019, 0.0108, 0.0002, 0.0001, 0.0002))
+    if shoulder == "gimbal":
+        joint = osim.GimbalJoint("shoulder", model.getGround(), vec(0, 1.4, 0), vec(0, 0, 0), upper, vec(0, 0, 0),
+                                 vec(0, 0, 0))
+        name_coordinates(joint, ["shoulder_x", "shoulder_y", "shoulder_z"], [0.1, -0.1, 0.2], [(-0.6, 0.6)] * 3)
+    else:
+        joint = osim.PinJoint("shoulder", model.getGround(), vec(0, 1.4, 0), vec(0, 0, 0), upper, vec(0, 0, 0),
+                              vec(0, 0, 0))
+        name_coordinates(joint, ["shoulder_flex"], [0.3], [(-1.5, 2.5)])
+    elbow = osim.PinJoint("elbow", upper, vec(0.0, -0.3, 0.0), vec(0, 0, 0), fore, vec(0, 0, 0), vec(0, 0, 0))
+    name_coordinates(elbow, ["elbow_flex"], [0.8], [(0.0, 2.0)])
+    model.addJoint(joint)
+    model.addJoint(elbow)
     cylinder = osim.WrapCylinder()
     cylinder.setName("elbow_cylinder")
-    cylinder.set_radius(0.025)
-    cylinder.set_length(0.2)
-    cylinder.set_translation(vec(0.005, -0.31, 0.002))
-    cylinder.set_xyz_body_rotation(vec(0, 0, 0))
-    cylinder.set_quadrant("-x")
+    cylinder.set_radius(0.03)
+    cylinder.set_length(0.4)
+    cylinder.set_translation(vec(0.0, -0.3, 0.0))
+    cylinder.set_xyz_body_rotation(vec(*cylinder_rotation))
+    cylinder.set_quadrant(quadrant)
     upper.addWrapObject(cylinder)
-    triceps = osim.DeGrooteFregly2016Muscle.safeDownCast(model.getForceSet().get("triceps"))
-    triceps.updGeometryPath().addPathWrap(cylinder)
+    m = muscle(model, "extensor", [(upper, origin), (fore, insertion)], 0.15)
+    m.updGeometryPath().addPathWrap(cylinder)
     return model
 
 
+def wrapped():
+    """In-plane geometry (cylinder axis along the elbow's z, both points at z = 0): OpenSim's path
+    is the exact shortest one; quadrant -x (the long way round beyond half a turn)."""
+    return wrapped_arm("wrapped", (0.0, 0.0, 0.0), "-x", (-0.04, -0.1, 0.0), (-0.035, -0.08, 0.0), "pin")
+
+
+def wrapped_spatial():
+    """A tilted cylinder and end points 0.09 m apart along its axis (a helical wrap), a gimbal
+    shoulder: OpenSim's path then approximates the shortest one (its tangent points by a plane)."""
+    return wrapped_arm("wrapped_spatial", (0.25, -0.15, 0.0), "all", (-0.04, -0.1, -0.04), (-0.035, -0.08, 0.05),
+                       "gimbal")
+
+
 BUILDERS = {"arm": arm, "spatial": spatial, "planar_base": planar_base, "spline_knee": spline_knee,
-            "coupler": coupler, "wrapped": wrapped}
+            "coupler": coupler, "wrapped": wrapped, "wrapped_spatial": wrapped_spatial}
+#: Models whose elbow is also sampled on a grid over its whole range (the wrap on and off).
+ELBOW_GRID = {"wrapped": 12, "wrapped_spatial": 12}
 
 
 def dependent_coordinates(model):
@@ -296,11 +331,48 @@ def paths(path, states):
         for k in range(muscles.getSize()):
             m = muscles.get(k)
             geometry = m.getGeometryPath()
-            entry[m.getName()] = {"length": geometry.getLength(state),
+            entry[m.getName()] = {"length": geometry.getLength(state), "straight_length": straight_length(geometry, state),
                                   "moment_arms": {c.getName(): geometry.computeMomentArm(state, c)
                                                   for c in free_coordinates(model)}}
         out.append(entry)
     return out
+
+
+def length_differences(path, states, step=1e-6):
+    """−∂L/∂q of every muscle's OpenSim length by central differences (step ``step``), per state."""
+    model = osim.Model(path)
+    state = model.initSystem()
+    muscles = model.getMuscles()
+    out = []
+    for s in states:
+        entry = {muscles.get(k).getName(): {} for k in range(muscles.getSize())}
+        for c in free_coordinates(model):
+            lengths = []
+            for sign in (1, -1):
+                q = dict(s["q"], **{c.getName(): s["q"][c.getName()] + sign * step})
+                set_state(model, state, q, s["u"])
+                lengths.append([muscles.get(k).getGeometryPath().getLength(state) for k in range(muscles.getSize())])
+            for k in range(muscles.getSize()):
+                entry[muscles.get(k).getName()][c.getName()] = -(lengths[0][k] - lengths[1][k]) / (2 * step)
+        out.append(entry)
+    return out
+
+
+def straight_length(geometry, state):
+    """The length of the polyline through the path's active points, without wrapping (m)."""
+    points = geometry.getPathPointSet()
+    where = [points.get(k).getLocationInGround(state) for k in range(points.getSize()) if points.get(k).isActive(state)]
+    return sum(float(np.linalg.norm([b[i] - a[i] for i in range(3)])) for a, b in zip(where, where[1:]))
+
+
+def elbow_grid(states, count):
+    """``states`` followed by ``count`` copies of the last with the elbow spread over its range."""
+    base = states[-1]
+    grid = []
+    for elbow in np.linspace(0.02, 1.98, count):
+        q = dict(base["q"], elbow_flex=float(elbow))
+        grid.append({"q": q, "u": dict(base["u"])})
+    return states + grid
 
 
 def muscle_forces(path, states, rng):
@@ -358,8 +430,12 @@ def main(request_file, answer_file):
         path = f"{request['directory']}/{name}.osim"
         model.printToXML(path)
         states = random_states(osim.Model(path), request.get("samples", 5), rng)
+        if name in ELBOW_GRID:
+            states = elbow_grid(states, ELBOW_GRID[name])
         entry = {"file": path, "states": states, "accelerations": accelerations(path, states),
                  "paths": paths(path, states)}
+        if name in ELBOW_GRID:
+            entry["length_differences"] = length_differences(path, states)
         if name == "arm":
             entry["muscle_forces"] = muscle_forces(path, states, rng)
             entry["simulation"] = simulation(path, {"delt": 0.4, "biceps": 0.3, "triceps": 0.2})
