@@ -127,3 +127,34 @@ def test_a_conditional_point_switches_smoothly_between_the_two_paths():
         weights.append((length_and_arm(model, q)[0] - without) / (with_point - without))
     assert weights[0] == pytest.approx(0.0, abs=1e-9) and weights[-1] == pytest.approx(1.0, abs=1e-9)
     assert np.all(np.diff(weights) >= -1e-12) and 0.2 < weights[10] < 0.8
+
+
+def planar_over_circle(p: np.ndarray, e: np.ndarray) -> float:
+    """The closed form of a planar segment over the circle of RADIUS at the origin (module doc)."""
+    turn = abs(np.arctan2(p[0] * e[1] - p[1] * e[0], p @ e))
+    alphas = np.arccos(RADIUS / np.linalg.norm(p)) + np.arccos(RADIUS / np.linalg.norm(e))
+    if turn <= alphas:
+        return float(np.linalg.norm(e - p))
+    return float(np.sqrt(p @ p - RADIUS ** 2) + np.sqrt(e @ e - RADIUS ** 2) + RADIUS * (turn - alphas))
+
+
+BEYOND = np.array([-0.15, -0.01])     # a third point on the lever: the segment to it crosses the cylinder
+
+
+@pytest.mark.parametrize("between", [[0, 1], [1, 2], [0, 2]])
+def test_a_wrap_applies_only_to_the_segments_between_its_points(between):
+    """Three points, a cylinder at the pivot that the second segment always crosses: each segment
+    is wrapped exactly when both its points lie in ``between``."""
+    text = BASE + (f'path = [ {{ segment = "bench", position = [0.0, 0.12] }}, {{ segment = "lever", position = [0.2, 0.03] }}, '
+                   f'{{ segment = "lever", position = [{BEYOND[0]}, {BEYOND[1]}] }} ]\n'
+                   f'wrap = [ {{ kind = "cylinder", segment = "bench", radius = {RADIUS}, length = 0.2, '
+                   f'between = {between} }} ]\n')
+    model = nmsgen.build(nmsgen.parse_spec(text, "between.toml"), fold_parameters=True)
+    first, last = between
+    assert planar_over_circle(INSERTION, BEYOND) > np.linalg.norm(BEYOND - INSERTION) + 1e-3
+    for q in (-2.5, -1.3, 0.3, 1.5):
+        points = [ORIGIN, insertion(q), insertion(q) + (BEYOND - INSERTION) @ np.array(
+            [[np.cos(q), np.sin(q)], [-np.sin(q), np.cos(q)]])]
+        expected = sum(planar_over_circle(a, b) if first <= k and k + 1 <= last else float(np.linalg.norm(b - a))
+                       for k, (a, b) in enumerate(zip(points, points[1:])))
+        assert length_and_arm(model, q)[0] == pytest.approx(expected, abs=1e-12)
