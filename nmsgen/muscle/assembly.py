@@ -15,8 +15,8 @@ import sympy
 
 from ..spec import Muscle
 from .model import Context, InitialStateError
-from .pathways import Intermediate
 from .outputs import OutputSchema
+from .pathways import Intermediate
 from .registry import muscle_model
 
 __all__ = ["Context", "InitialStateError", "MusculotendonModel", "build"]

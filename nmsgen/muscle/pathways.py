@@ -24,10 +24,10 @@ from typing import Callable, Mapping, Protocol
 
 import sympy
 
+from ..parameters import upright
 from ..spec import Muscle
 from ..spec.records import ConditionalPathPoint, MovingPathPoint, PathPoint, WrapCylinder
 from ..symbolic.functions import function_expression
-from ..parameters import upright
 from .wrapping import rotation_xyz, wrapped_segment
 
 

@@ -22,7 +22,6 @@ from .records import (
     MovingPathPoint,
     Muscle,
     PathPoint,
-    Spec,
     ViaPoint,
     WrapCylinder,
 )

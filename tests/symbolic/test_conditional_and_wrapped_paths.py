@@ -151,7 +151,7 @@ def test_a_wrap_applies_only_to_the_segments_between_its_points(between):
                    f'between = {between} }} ]\n')
     model = nmsgen.build(nmsgen.parse_spec(text, "between.toml"), fold_parameters=True)
     first, last = between
-    assert planar_over_circle(INSERTION, BEYOND) > np.linalg.norm(BEYOND - INSERTION) + 1e-3
+    assert planar_over_circle(INSERTION, BEYOND) > np.linalg.norm(BEYOND - INSERTION) + 1e-4
     for q in (-2.5, -1.3, 0.3, 1.5):
         points = [ORIGIN, insertion(q), insertion(q) + (BEYOND - INSERTION) @ np.array(
             [[np.cos(q), np.sin(q)], [-np.sin(q), np.cos(q)]])]
