@@ -31,10 +31,14 @@ every term stays finite in every state, and s has derivative 0. Where the
 wrap engages without a quadrant the path is tangent to the cylinder, so L and the moment arms
 are continuous there; a quadrant can make L jump (as in OpenSim).
 
-In a plane perpendicular to the axis (P and Q at the same z) this is OpenSim's path exactly.
-With Δz ≠ 0 OpenSim places the tangent points by a plane through P, Q and an apex (tangent to
-within its 1° tolerance at best), so its length is that of a slightly non-geodesic path and may
-exceed this one (README, "Muscle paths").
+In a plane perpendicular to the axis (P and Q at the same z) this is OpenSim's path exactly
+(measured: 3e-16 m). With Δz ≠ 0 OpenSim places the tangent points by a plane through P, Q and
+an apex, and with one wrap on a path does not iterate them to tangency, so its path is not the
+shortest: measured on a tilted cylinder with end points 0.09 m apart along it, its length exceeds
+this one by up to 2.5e-5 m and its moment arms differ by up to 7e-4 m (README, "Muscle paths").
+
+A model keeps the intermediates (tangent lengths, angles, arc, conditions) as named assignments
+(``define``, :data:`Define`; :mod:`.pathways`), so that its expressions stay small.
 """
 from __future__ import annotations
 
