@@ -10,7 +10,7 @@ spec's geometry, :attr:`nmsgen.spec.Muscle.geometry`):
 * ``path`` — straight segments through path points: fixed in segments, conditional (part of the
   path only while a coordinate is inside a range, switched smoothly: :func:`conditional_weight`)
   or moving (coordinates functions of a coordinate), over wrapping cylinders
-  (:mod:`.wrapping`);
+  (:mod:`.wrapping`; its quantities named intermediates, :class:`Intermediate`);
 * ``prescribed`` — an ergometer: L is a state, its rate L̇ an input; no moment arms.
 
 ``L_ref`` is the path length at the initial posture (a parameter). Adding a kind (wrapping
@@ -215,10 +215,11 @@ def via_points(muscle: Muscle, context: PathContext, initial_path_length: Initia
     L = Σ_{a<b} w_a w_b Π_{a<c<b} (1 − w_c) ℓ(a, b), ℓ the length from point a to point b: with
     weights 0 or 1 exactly the segments between consecutive active points, as OpenSim.
 
-    With a wrap cylinder (or a conditional point, or a spline) the path's length, rate and moment arms are named intermediates
-    (``<muscle>.path.length``, ``.lengthening_speed``, ``.moment_arm.<coordinate>``) defined,
-    with the wrap's own (:func:`~.wrapping.wrapped_segment`), in :attr:`Pathway.intermediates`:
-    the muscle model is built on those symbols, and code generation assigns them in order."""
+    With a wrap cylinder (or a conditional point, or a spline) the path's length, rate and moment
+    arms are named intermediates (``<muscle>.path.length``, ``.lengthening_speed``,
+    ``.moment_arm.<coordinate>``) defined, with the wrap's own (:func:`~.wrapping.wrapped_segment`),
+    in :attr:`Pathway.intermediates`: the muscle model is built on those symbols, and code
+    generation assigns them in order."""
     name = muscle.name
     points = [_point(context, name, k, v) for k, v in enumerate(muscle.path)]
     weights = [conditional_weight(context.coordinates[context.joint_index(v.coordinate)], *v.range)
