@@ -94,13 +94,26 @@ def quadrature_weights(problem: OptimalControlProblem) -> np.ndarray:
     return weights / 6.0
 
 
+#: The physical range of a muscle state by the end of its name: an activation in [0, 1] (the
+#: activation dynamics keep it there from controls in [0, 1]; outside it a muscle pulls with a
+#: negative force, De Groote's time constants change sign below −1/3); a De Groote tendon force in
+#: OpenSim's [0, 5] F0 (its inverse tendon curve needs F̃_T > −0.2). Without these bounds a free
+#: initial muscle state let the optimizer start from a negative activation.
+MUSCLE_STATE_RANGES = {".activation": (0.0, 1.0), ".normalized_tendon_force": (0.0, 5.0)}
+
+
 def state_bounds(problem: OptimalControlProblem, model: CompiledModel) -> tuple[np.ndarray, np.ndarray]:
-    """Bounds on every state: the problem's, else the joint ranges for the angles, else none."""
+    """Bounds on every state: the problem's, else the joint ranges for the angles and
+    :data:`MUSCLE_STATE_RANGES` for the muscle states, else none."""
     low = np.full(model.n_states, -np.inf)
     high = np.full(model.n_states, np.inf)
     for j, joint_range in enumerate(model.joint_ranges):
         if joint_range is not None:
             low[j], high[j] = joint_range
+    for k, name in enumerate(model.state_names):
+        for suffix, (lo, hi) in MUSCLE_STATE_RANGES.items():
+            if k >= 2 * model.n_coordinates and name.endswith(suffix):
+                low[k], high[k] = lo, hi
     for name, (lo, hi) in problem.bounds.items():
         if name in model.state_names:
             k = model.state_names.index(name)
@@ -136,6 +149,35 @@ def control_bounds(problem: OptimalControlProblem, model: CompiledModel,
     return low, high
 
 
+def _inputs_of(model: CompiledModel, controls: tuple[str, ...], c):
+    """The model's full input vector with the ``controls`` taken from ``c`` (the others zero)."""
+    select = np.zeros((len(model.inputs), len(controls)))
+    for k, name in enumerate(controls):
+        select[model.inputs.index(name), k] = 1.0
+    return ca.mtimes(ca.DM(select), c) if controls else ca.DM.zeros(len(model.inputs))
+
+
+def initial_equilibrium(problem: OptimalControlProblem, model: CompiledModel, parameters, x0, r0) -> list:
+    """Constraints that start each compliant tendon not given in ``[initial]`` in equilibrium with
+    its fiber at zero fiber velocity (the model's ``tendon_equilibrium`` residual, N, and a
+    Brown–Scott–Loeb fascicle velocity of zero), as the model's initial state and
+    :meth:`nmsgen.compiled.CompiledModel.tendon_equilibrium` do (OpenSim Moco's
+    ``MocoInitialForceEquilibriumDGFGoal``, as a constraint). Left free, the tendon state starts
+    where the fastest transient of the model (a few ms, far shorter than a mesh interval) pays
+    best, which no mesh of that interval resolves: the replay then drifts from the solution."""
+    free = [k for k, index in enumerate(model.equilibrium_states) if model.state_names[index] not in problem.initial]
+    if not free:
+        return []
+    residual = _call(model, "tendon_equilibrium", parameters, x0, r0)
+    constraints = [residual[k] for k in free]
+    for k in free:
+        index = model.equilibrium_states[k]
+        velocity = model.state_names[index].rpartition(".")[0] + ".fascicle_velocity"
+        if velocity in model.state_names and velocity not in problem.initial:
+            constraints.append(x0[model.state_names.index(velocity)])
+    return constraints
+
+
 def _node_function(problem: OptimalControlProblem, model: CompiledModel, parameters, controls: tuple[str, ...],
                    references: int) -> ca.Function:
     """``node(x, c, a, ref) -> (F, residual, integrands)`` at one node (CasADi SX): the state rate
@@ -146,10 +188,7 @@ def _node_function(problem: OptimalControlProblem, model: CompiledModel, paramet
     implicit = problem.dynamics == "implicit"
     x, c = ca.SX.sym("x", nx), ca.SX.sym("c", len(controls))
     a, ref = ca.SX.sym("a", n if implicit else 0), ca.SX.sym("ref", references)
-    select = np.zeros((len(model.inputs), len(controls)))
-    for k, name in enumerate(controls):
-        select[model.inputs.index(name), k] = 1.0
-    r = ca.mtimes(ca.DM(select), c) if controls else ca.SX.zeros(len(model.inputs))
+    r = _inputs_of(model, controls, c)
     if implicit:
         rates = _call(model, "forward_dynamics", parameters, x, r)[2 * n:] if nx > 2 * n else ca.SX(0, 1)
         F = ca.vertcat(x[n:2 * n], a, rates)
@@ -246,6 +285,7 @@ def transcribe(problem: OptimalControlProblem, model: CompiledModel, parameters:
     constraints = [ca.vec(G)]
     if implicit:  # the residual at the last node (the intervals hold the others)
         constraints.append(node(X[:, -1], U[:, -1], A[:, -1], reference[:, -1])[1])
+    constraints += initial_equilibrium(problem, model, p, X[:, 0], _inputs_of(model, controls, U[:, 0]))
     for values, column in ((problem.initial, 0), (problem.final, -1)):
         positions = {}  # point -> its position at this end
         for name, value in values.items():
