@@ -178,6 +178,20 @@ def initial_equilibrium(problem: OptimalControlProblem, model: CompiledModel, pa
     return constraints
 
 
+def fixed_states(problem: OptimalControlProblem, model: CompiledModel, nodes: int) -> list[tuple[int, float]]:
+    """(index in the NLP vector, value) of each state the initial and final conditions fix.
+
+    A condition on a state is a bound with equal ends, not an equality constraint: IPOPT then
+    holds the variable at exactly that value (``fixed_variable_treatment`` = make_parameter). As
+    a constraint it was met only to rounding, and a speed of ±1e-16 instead of 0 picked either side
+    of a kink at zero velocity (Brown–Scott–Loeb's force–velocity curve), so the derivatives
+    changed from one iterate to the next and IPOPT wandered (the floating base's Invalid_Number)."""
+    nx = model.n_states
+    return [(column * nx + model.state_names.index(name), float(value))
+            for values, column in ((problem.initial, 0), (problem.final, nodes - 1))
+            for name, value in values.items() if name in model.state_names]
+
+
 def _node_function(problem: OptimalControlProblem, model: CompiledModel, parameters, controls: tuple[str, ...],
                    references: int) -> ca.Function:
     """``node(x, c, a, ref) -> (F, residual, integrands)`` at one node (CasADi SX): the state rate
@@ -289,9 +303,7 @@ def transcribe(problem: OptimalControlProblem, model: CompiledModel, parameters:
     for values, column in ((problem.initial, 0), (problem.final, -1)):
         positions = {}  # point -> its position at this end
         for name, value in values.items():
-            if name in model.state_names:
-                constraints.append(X[model.state_names.index(name), column] - value)
-            else:
+            if name not in model.state_names:  # a state's value is a bound (fixed_states)
                 point, axis = name.rsplit(".", 1)
                 if point not in positions:
                     positions[point] = _call(model, f"point_{point}", p, X[:, column])[0]
@@ -316,6 +328,8 @@ def transcribe(problem: OptimalControlProblem, model: CompiledModel, parameters:
                           [problem.duration_bounds[0]] if free_time else []])
     ubx = np.concatenate([np.tile(xhigh, nodes), np.tile(uhigh, N + 1), np.full(na * nodes, np.inf),
                           [problem.duration_bounds[1]] if free_time else []])
+    for k, value in fixed_states(problem, model, nodes):
+        lbx[k] = ubx[k] = value
     return Transcription(
         problem=problem, model=model, controls=controls, nlp={"x": w, "f": objective, "g": g},
         lbx=lbx, ubx=ubx, lbg=np.zeros(g.numel()), ubg=np.zeros(g.numel()),
