@@ -6,7 +6,7 @@ weighted sum of goals::
 
     model = "../models/chapter_arm.toml"
     duration = 0.6                        # s; or [duration] min = 0.3, max = 1.0 (free)
-    controls = ["shoulder.torque", "elbow.torque"]   # default: every torque/activation/excitation input
+    controls = ["shoulder.torque", "elbow.torque"]   # default: every torque/force/activation/excitation input
     [mesh]
     intervals = 50
     scheme = "hermite_simpson"            # or "trapezoidal"
@@ -53,7 +53,7 @@ SCHEMES = ("trapezoidal", "hermite_simpson")
 DYNAMICS = ("explicit", "implicit")
 GUESSES = ("line", "simulation", "file")
 HESSIANS = ("exact", "limited_memory")
-CONTROL_SUFFIXES = (".torque", ".activation", ".excitation", ".firing_rate")
+CONTROL_SUFFIXES = (".torque", ".force", ".activation", ".excitation", ".firing_rate")
 MAX_FILE_BYTES = 10_000_000
 MAX_INTERVALS = 100_000
 _TOP_KEYS = ("model", "duration", "controls", "mesh", "initial", "final", "bounds", "goals",
@@ -223,8 +223,11 @@ def check_problem(problem: OptimalControlProblem) -> None:
 
 
 def default_controls(model: CompiledModel) -> tuple[str, ...]:
-    """The model's inputs that are controls by default: joint torques, activations, excitations,
-    firing rates (point forces such as a recoil are held at zero)."""
+    """The model's inputs that are controls by default: joint torques and forces (a slider's, a
+    planar base's translations), activations, excitations, firing rates (point forces such as a
+    recoil are held at zero). Without a translation's force its momentum is conserved, so that
+    zero final speeds of the other coordinates fix its final speed too: a redundant condition
+    whose multiplier grows without bound (IPOPT then stalled or stopped at Invalid_Number_Detected)."""
     return tuple(name for name in model.inputs if name.endswith(CONTROL_SUFFIXES))
 
 
