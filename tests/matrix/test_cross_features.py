@@ -102,8 +102,13 @@ def _muscle(kind: str, geometry: str, skeleton: str, derivation: str, path_lengt
         lines.append(f'path = [{{ segment = "{origin}", position = {_position(at_origin, spatial)} }}, '
                      f'{{ segment = "{insertion}", position = {_position(at_insertion, spatial)} }}]')
     if kind.startswith("bsl"):
-        lines += ["max_isometric_force = 200.0", "optimal_fascicle_length = 0.1", "max_fascicle_length = 0.13",
-                  'properties = "III"', "activation = 0.2"]
+        # Along a path, the fascicle at 0.95 L0 at the initial posture (as with a constant moment arm);
+        # L0 = 0.1 m would leave it at ~3 L0, its passive force ~30 F0 and far too stiff for the
+        # optimal control's mesh.
+        tendon = 0.05 if kind == "bsl_compliant" else 0.0
+        optimal = 0.1 if path_length is None else (path_length - tendon) / 0.95
+        lines += ["max_isometric_force = 200.0", f"optimal_fascicle_length = {optimal!r}",
+                  f"max_fascicle_length = {1.3 * optimal!r}", 'properties = "III"', "activation = 0.2"]
         if geometry == "constant":
             lines.append("initial_fascicle_length = 0.95")
         if kind == "bsl_compliant":
@@ -132,7 +137,7 @@ def _path_length(skeleton: str, geometry: str, derivation: str) -> float:
         return 0.2
     key = (skeleton, geometry, derivation)
     if key not in _PATH_LENGTHS:
-        model = nmsgen.build(nmsgen.parse_spec(spec_text("bsl_none", skeleton, geometry, derivation)))
+        model = nmsgen.build(nmsgen.parse_spec(_spec_text("bsl_none", skeleton, geometry, derivation, None)))
         _PATH_LENGTHS[key] = model.muscle("m", model.initial_state)[model.muscle_schema("m").path_length]
     return _PATH_LENGTHS[key]
 
@@ -143,10 +148,14 @@ _SEGMENT_3D = re.compile(r"com = \[([^,\]]+), ([^,\]]+), [^,\]]+\]\ninertia = \[
 def spec_text(muscle: str, skeleton: str, geometry: str, derivation: str) -> str:
     """The cell's spec. ``derivation = "planar"`` writes each segment's centre of mass in the plane
     and its Izz alone (the planar derivation); ``"spatial"`` its 3-D com and [Ixx, Iyy, Izz]."""
+    length = None if muscle.startswith("bsl") and geometry == "constant" else _path_length(skeleton, geometry, derivation)
+    return _spec_text(muscle, skeleton, geometry, derivation, length)
+
+
+def _spec_text(muscle: str, skeleton: str, geometry: str, derivation: str, length: float | None) -> str:
     text = SKELETON_DATA[skeleton][0]()
     if derivation == "planar":
         text = _SEGMENT_3D.sub(r"com = [\1, \2]\ninertia = \3", text)
-    length = None if muscle.startswith("bsl") else _path_length(skeleton, geometry, derivation)
     insertion = SKELETON_DATA[skeleton][3]
     return text + f'\n[[points]]\nname = "tip"\nsegment = "{insertion}"\nposition = "distal"\n' \
         + _muscle(muscle, geometry, skeleton, derivation, length)
