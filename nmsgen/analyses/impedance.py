@@ -88,6 +88,8 @@ from ..compiled import CompiledModel
 from ..errors import ModelError
 from ..muscle.registry import muscle_model
 from .endpoint_matrices import Ellipse, Ellipsoid, directions, ellipse, ellipsoid, endpoint_matrix, endpoint_motion
+from .fiber_equilibrium import STATE_SUFFIX as TENDON_FORCE_SUFFIX
+from .fiber_equilibrium import tendon_force_states
 
 __all__ = ["EndpointImpedance", "Ellipse", "Ellipsoid", "ImpedanceWarning", "Imbalance", "Measurement",
            "directions", "ellipse", "ellipsoid", "endpoint_matrix", "endpoint_motion", "endpoint_stiffness",
@@ -185,10 +187,23 @@ def _check_fascicle_states(model: CompiledModel) -> None:
     for index in model.equilibrium_states:
         state = model.state_names[index]
         muscle = state.rpartition(".")[0]
+        if state.endswith(TENDON_FORCE_SUFFIX):
+            continue  # stiffness only (fiber_equilibrium); steady motion refused in _steady_state
         if not state.endswith(".fascicle_length") or model.state_names[index + 1:index + 2] != (f"{muscle}.fascicle_velocity",):
             raise ModelError(f"endpoint impedance: muscle '{muscle}' has a compliant tendon whose state is '{state}', "
                              "not a fascicle length and velocity; the quasi-static tendon rules need those "
                              '(give it tendon = "rigid")')
+
+
+def _refuse_tendon_force_motion(model: CompiledModel, state: np.ndarray) -> None:
+    """Steady motion (viscosity, ``moving``) of a muscle whose tendon state is its force (De
+    Groote's): no rule yet; refused with its name (its stiffness, at rest, is measured)."""
+    n = model.n_coordinates
+    muscles = tendon_force_states(model)
+    if muscles and np.any(np.asarray(state, float)[n:2 * n] != 0.0):
+        raise ModelError(f"endpoint impedance: muscle '{next(iter(muscles))}' has a compliant tendon whose state is its "
+                         "force; its steady motion (viscosity) has no rule yet, only its stiffness at rest is "
+                         'measured (or give it tendon = "rigid")')
 
 
 class EndpointImpedance:
@@ -239,6 +254,8 @@ class EndpointImpedance:
         compliant = [(index, name) for name, index in self._compliant()]
         self._names = [name for _, name in compliant]
         self._lengths = [index for index, _ in compliant]
+        # Every compliant tendon's state, re-equilibrated after a displacement (both kinds).
+        self._equilibrium = list(model.equilibrium_states)
         if self.tendon_rule == "resting_fascicle":
             self._steady = ca.Function("steady_state", [x, r, p], [self._whole_path_velocity(x, r, p, compliant)])
         elif compliant:
@@ -248,7 +265,7 @@ class EndpointImpedance:
                                                  [ca.jacobian(self._balance(fascicles, x, r, p), fascicles)]).expand()
             self._solver = ca.rootfinder("steady_motion", "newton", self._balance,
                                          {"abstol": ACCEPTED, "max_iter": 20, "error_on_fail": False})
-        if self._lengths:
+        if self._equilibrium:
             residual = self._apply("tendon_equilibrium", x, r, p=p)
             self._residual = ca.Function("residual", [x, r, p], [residual])
 
@@ -444,7 +461,8 @@ class EndpointImpedance:
         names = []
         for index in model.equilibrium_states:
             state = model.muscle_states[index - 2 * model.n_coordinates]
-            names.append((state.rsplit(".", 1)[0], index))
+            if not state.endswith(TENDON_FORCE_SUFFIX):  # Brown–Scott–Loeb fascicle (length, velocity)
+                names.append((state.rsplit(".", 1)[0], index))
         return names
 
     def forcing(self, x: np.ndarray) -> np.ndarray:
@@ -460,7 +478,7 @@ class EndpointImpedance:
         """Zero speeds, compliant fascicles in equilibrium with their tendons."""
         state = np.array(x, float)
         state[self.model.n_coordinates:2 * self.model.n_coordinates] = 0.0
-        if not self._lengths:
+        if not self._equilibrium:
             return state
         return self.model.tendon_equilibrium(state, self.inputs, self._given)
 
@@ -580,6 +598,7 @@ class EndpointImpedance:
 
     def _steady_state(self, state: np.ndarray) -> np.ndarray:
         """``state`` (speeds set) in steady motion; raises ModelError if a fascicle has none."""
+        _refuse_tendon_force_motion(self.model, state)
         if self.tendon_rule == "resting_fascicle":
             return np.array(self._steady(state, self.inputs, self.parameters)).ravel()
         if not self._lengths:
@@ -633,11 +652,11 @@ class EndpointImpedance:
         derivative = ca.Function("dfdx", [x], [ca.jacobian(f, x)])
         full = np.array(derivative(base))
         dfdq = full[:, angles]
-        if self._lengths:
+        if self._equilibrium:
             residual = self._residual(x, self.inputs, parameters)
             jacobian = np.array(ca.Function("dRdx", [x], [ca.jacobian(residual, x)])(base))
-            dlength = -np.linalg.solve(jacobian[:, self._lengths], jacobian[:, angles])
-            dfdq = dfdq + full[:, self._lengths] @ dlength
+            dlength = -np.linalg.solve(jacobian[:, self._equilibrium], jacobian[:, angles])
+            dfdq = dfdq + full[:, self._equilibrium] @ dlength
         return -dfdq
 
     # -- attribution -----------------------------------------------------------------------------
@@ -684,17 +703,17 @@ class EndpointImpedance:
         values = ca.Function("parts", [variable], [parts[k] for k in names]).call([point])
         jacobians = [np.array(j) for j in
                      ca.Function("dparts", [variable], [ca.jacobian(parts[k], variable) for k in names]).call([point])]
-        if wrt == "q" and self._lengths:
+        if wrt == "q" and self._equilibrium:
             state = ca.MX.sym("x", model.n_states)
             residual = self._residual(state, self.inputs, self.parameters)
             r_x = np.array(ca.Function("dR", [state], [ca.jacobian(residual, state)])(base))
-            dlength = -np.linalg.solve(r_x[:, self._lengths], r_x[:, :n])
-            lengths = ca.MX.sym("l", len(self._lengths))
-            full = ca.vertcat(*[lengths[self._lengths.index(i)] if i in self._lengths else ca.DM(base[i])
+            dlength = -np.linalg.solve(r_x[:, self._equilibrium], r_x[:, :n])
+            lengths = ca.MX.sym("l", len(self._equilibrium))
+            full = ca.vertcat(*[lengths[self._equilibrium.index(i)] if i in self._equilibrium else ca.DM(base[i])
                                 for i in range(model.n_states)])
             along = self._parts(full)
             by_length = ca.Function("dparts_dl", [lengths], [ca.jacobian(along[k], lengths) for k in names]).call(
-                [base[self._lengths]])
+                [base[self._equilibrium]])
             jacobians = [j + np.array(l) @ dlength for j, l in zip(jacobians, by_length)]
         return {k: (np.array(v).ravel(), j) for k, v, j in zip(names, values, jacobians)}
 

@@ -34,6 +34,7 @@ import numpy as np
 
 from ..compiled import CompiledModel
 from ..errors import ModelError
+from .fiber_equilibrium import FORCE_RANGE, STATE_SUFFIX, equilibrate_tendon_forces, tendon_force_states
 
 
 @dataclass(frozen=True)
@@ -48,10 +49,11 @@ class HoldingActivations:
 
 def _check_affine(model: CompiledModel, muscle: str) -> None:
     """The fascicle force at a state is affine in activation unless a compliant tendon's state is
-    the tendon force itself (De Groote's ``normalized_tendon_force``): refused with its name."""
+    the tendon force itself (De Groote's ``normalized_tendon_force``, handled by
+    :func:`_tendon_force_torques` instead); any other such state is refused with its name."""
     for index in model.equilibrium_states:
         state = model.state_names[index]
-        if state.rpartition(".")[0] == muscle and not state.endswith(".fascicle_length"):
+        if state.rpartition(".")[0] == muscle and not state.endswith((".fascicle_length", STATE_SUFFIX)):
             raise ModelError(f"static optimization: muscle '{muscle}' has a compliant tendon whose state '{state}' "
                              'fixes its force whatever the activation; give it tendon = "rigid"')
 
@@ -84,13 +86,17 @@ def static_muscle_torques(model: CompiledModel, state: np.ndarray, muscles: Sequ
     r_m,j = −∂L_m/∂q_j (m) and F_m the contractile force (N); activations set by
     :func:`with_activations`."""
     state, inputs, parameters = with_activations(model, state, activations)
+    tendons = [m for m in muscles if m in tendon_force_states(model)]
+    if tendons:  # the tendon force in equilibrium with the fiber at these activations
+        state = equilibrate_tendon_forces(model, state, inputs, parameters, tendons)
     torque = np.zeros(model.n_coordinates)
     for muscle in muscles:
         _check_affine(model, muscle)
         out, schema = model.muscle(muscle, state, inputs, parameters), model.muscle_schema(muscle)
+        force = out[schema.tendon_force] if muscle in tendons else out[schema.fascicle_force]
         for j, joint in enumerate(model.coordinates):
             if joint in schema.moment_arms:
-                torque[j] += out[schema.moment_arms[joint]] * out[schema.fascicle_force]
+                torque[j] += out[schema.moment_arms[joint]] * force
     return torque
 
 
@@ -114,7 +120,21 @@ def needed_torques(model: CompiledModel, state: np.ndarray, muscles: Sequence[st
     other generalized force (gravity, velocity products, joint limits, the other muscles)."""
     inactive = {m: 0.0 for m in muscles}
     other = model.forcing(*with_activations(model, state, inactive))
-    return -(other - static_muscle_torques(model, state, muscles, inactive))
+    affine = [m for m in muscles if m not in tendon_force_states(model)]
+    return -(other - static_muscle_torques(model, state, affine, inactive)
+             - _tendon_force_torques(model, state, [m for m in muscles if m not in affine]))
+
+
+def _tendon_force_torques(model: CompiledModel, state: np.ndarray, muscles: Sequence[str]) -> np.ndarray:
+    """Σ r F_T (N m) of muscles whose state is the tendon force, at that state as it is (what
+    ``forcing`` includes)."""
+    torque = np.zeros(model.n_coordinates)
+    for muscle in muscles:
+        out, schema = model.muscle(muscle, state), model.muscle_schema(muscle)
+        for j, joint in enumerate(model.coordinates):
+            if joint in schema.moment_arms:
+                torque[j] += out[schema.moment_arms[joint]] * out[schema.tendon_force]
+    return torque
 
 
 def static_optimization(model: CompiledModel, state: np.ndarray, muscles: Sequence[str], *,
@@ -141,6 +161,9 @@ def static_optimization(model: CompiledModel, state: np.ndarray, muscles: Sequen
     if np.any(low < 0) or np.any(low > high):
         raise ModelError("static optimization: bounds must satisfy 0 <= min <= max")
     needed = needed_torques(model, state, muscles) if torques is None else np.asarray(torques, dtype=float)
+    if any(m in tendon_force_states(model) for m in muscles):
+        return _static_optimization_in_equilibrium(model, state, muscles, exponent, needed, low, high, w, base, D,
+                                                   tolerance)
 
     def torque(a: np.ndarray) -> np.ndarray:
         return static_muscle_torques(model, state, muscles, dict(zip(muscles, a.tolist())))
@@ -172,6 +195,79 @@ def static_optimization(model: CompiledModel, state: np.ndarray, muscles: Sequen
         residual = float(np.abs(at_base + slope @ s - needed).max())
     return StaticOptimum(activations=dict(zip(muscles, activations.tolist())), scales=tuple(s.tolist()),
                          objective=float(np.sum(w * activations ** exponent)), residual=residual, status=status)
+
+
+def _symbolic_activations(model: CompiledModel, state: np.ndarray, muscles: Sequence[str], a: ca.MX
+                          ) -> tuple[ca.MX, ca.MX, ca.MX]:
+    """(x, r, p) with each muscle's activation the entry of ``a`` (as :func:`with_activations`)."""
+    x = [ca.MX(v) for v in np.asarray(state, float)]
+    r = [ca.MX(0.0) for _ in model.inputs]
+    p = [ca.MX(v) for v in model.parameter_vector()]
+    for k, muscle in enumerate(muscles):
+        name = f"{muscle}.activation"
+        slot = (p, model.parameters) if name in model.parameters else (x, model.state_names) \
+            if name in model.state_names else (r, model.inputs)
+        if name not in slot[1]:
+            raise ModelError(f"static optimization: muscle '{muscle}' has no activation (parameter, state or input "
+                             f"'{name}') to set")
+        slot[0][slot[1].index(name)] = a[k]
+    return ca.vertcat(*x), ca.vertcat(*r), ca.vertcat(*p)
+
+
+def _static_optimization_in_equilibrium(model: CompiledModel, state: np.ndarray, muscles: tuple[str, ...],
+                                        exponent: int, needed: np.ndarray, low: np.ndarray, high: np.ndarray,
+                                        w: np.ndarray, base: np.ndarray, D: np.ndarray, tolerance: float
+                                        ) -> StaticOptimum:
+    """:func:`static_optimization` with muscles whose state is the tendon force: their torque is
+    not affine in the activation (the fiber length moves with the tendon's stretch), so IPOPT
+    solves for the scales s and each such muscle's normalized tendon force together, subject to
+    the static torques equalling ``needed`` and every tendon in fiber–tendon equilibrium at zero
+    fiber velocity (:mod:`nmsgen.analyses.fiber_equilibrium`)."""
+    if not model.takes_parameters:
+        raise ModelError("static optimization with compliant De Groote muscles needs a build with parameters "
+                         "(not fold_parameters)")
+    tendons = {m: index_row for m, index_row in tendon_force_states(model).items() if m in muscles}
+    s = ca.MX.sym("s", D.shape[1])
+    forces = ca.MX.sym("tendon_forces", len(tendons))
+    a = ca.DM(base) + ca.mtimes(ca.DM(D), s)
+    x, r, p = _symbolic_activations(model, state, muscles, a)
+    for k, (index, _) in enumerate(tendons.values()):
+        x = ca.vertcat(x[:index], forces[k], x[index + 1:])
+    residual = model.functions["tendon_equilibrium"](x, r, p)
+    torque = ca.MX.zeros(model.n_coordinates)
+    for muscle in muscles:
+        schema = model.muscle_schema(muscle)
+        out = dict(zip(model.muscles[muscle], model.functions[f"muscle_{muscle}"](x, r, p)))
+        force = out[schema.tendon_force] if muscle in tendons else out[schema.fascicle_force]
+        arms = ca.vertcat(*[out[schema.moment_arms[j]] if j in schema.moment_arms else 0 for j in model.coordinates])
+        torque = torque + arms * force
+    scales = [float(model.parameter_vector()[model.parameters.index(f"{m}.max_isometric_force")]) for m in tendons]
+    crossed = [j for j, joint in enumerate(model.coordinates)
+               if any(joint in model.muscle_schema(m).moment_arms for m in muscles)]
+    mismatch = torque[crossed] - ca.DM(needed[crossed])
+    effort = ca.dot(ca.DM(w), a ** exponent)
+    exact = len(crossed) <= D.shape[1]   # else the torques in least squares, as the affine case's s0
+    g = ca.vertcat(*([mismatch] if exact else []),
+                   *[residual[row] / scale for (_, row), scale in zip(tendons.values(), scales)], a)
+    count = (len(crossed) if exact else 0) + len(tendons)
+    start = np.linalg.lstsq(D, np.clip(0.5 * (low + np.minimum(high, 1.0)), low, high) - base, rcond=None)[0]
+    guess = equilibrate_tendon_forces(model, *with_activations(model, state, dict(zip(muscles, base + D @ start))),
+                                      list(tendons))
+    solver = ca.nlpsol("static_optimization", "ipopt",
+                       {"x": ca.vertcat(s, forces), "f": effort if exact else ca.sumsqr(mismatch), "g": g},
+                       {"ipopt": {"print_level": 0, "sb": "yes", "tol": tolerance}, "print_time": False,
+                        "error_on_fail": False})
+    result = solver(x0=np.concatenate([start, [guess[index] for index, _ in tendons.values()]]),
+                    lbx=np.concatenate([np.full(D.shape[1], -np.inf), np.full(len(tendons), FORCE_RANGE[0])]),
+                    ubx=np.concatenate([np.full(D.shape[1], np.inf), np.full(len(tendons), FORCE_RANGE[1])]),
+                    lbg=np.concatenate([np.zeros(count), low]), ubg=np.concatenate([np.zeros(count), high]))
+    solution = np.array(result["x"]).ravel()[:D.shape[1]]
+    activations = base + D @ solution
+    residual_torque = float(np.abs(static_muscle_torques(model, state, muscles, dict(zip(muscles, activations)))
+                                   - needed).max())
+    return StaticOptimum(activations=dict(zip(muscles, activations.tolist())), scales=tuple(solution.tolist()),
+                         objective=float(np.sum(w * activations ** exponent)), residual=residual_torque,
+                         status=str(solver.stats()["return_status"]))
 
 
 def holding_activations(model: CompiledModel, state: np.ndarray, muscles: Sequence[str],

@@ -476,12 +476,16 @@ CHECKS = {"build": check_build, "moment_arms": check_moment_arms, "induced": che
 
 # -- regressions: each failed before its fix -------------------------------------------------------
 
-def test_impedance_refuses_a_compliant_de_groote_muscle_by_name():
-    """Was a raw ``KeyError: 'm.optimal_fascicle_length'`` at construction (the tendon rules move
-    Brown–Scott–Loeb's fascicle length and velocity states; De Groote's state is the tendon force)."""
+def test_impedance_of_a_compliant_de_groote_muscle_stiffness_not_viscosity():
+    """Was a raw ``KeyError: 'm.optimal_fascicle_length'`` at construction, then a refusal: the
+    stiffness re-equilibrates the tendon force (nmsgen.analyses.fiber_equilibrium; checked by the
+    impedance cells); its steady motion has no rule, so the viscosity is refused by name."""
     model = built("dg_compliant_pennated", "hinge_chain", "constant", "planar")
-    with pytest.raises(NmsgenError, match=r"endpoint impedance: muscle 'm' .*m\.normalized_tendon_force.*rigid"):
-        EndpointImpedance(model, "tip", model.parameter_vector())
+    impedance = EndpointImpedance(model, "tip", model.parameter_vector())
+    base = impedance.equilibrate(_rest(model))
+    assert np.all(np.isfinite(impedance.joint_stiffness(base)))
+    with pytest.raises(NmsgenError, match=r"endpoint impedance: muscle 'm' .*steady motion"):
+        impedance.viscosity_jacobian(base, np.array([1.0, 0.0]))
 
 
 @pytest.mark.parametrize("muscle", ["dg_rigid", "bsl_first_order"])
@@ -503,12 +507,15 @@ def test_static_optimization_sets_an_activation_state(muscle):
     assert optimum.activations["m"] == pytest.approx(0.4, abs=1e-8)
 
 
-def test_static_optimization_refuses_a_compliant_de_groote_muscle_by_name():
-    """Was a raw ``numpy.linalg.LinAlgError: SVD did not converge`` with a constant activation: the
-    fascicle force at a state of normalized tendon force does not depend on the activation."""
+def test_static_optimization_of_a_compliant_de_groote_muscle_with_a_constant_activation():
+    """Was a raw ``numpy.linalg.LinAlgError: SVD did not converge``, then a refusal: the fascicle
+    force at a state of normalized tendon force does not depend on the activation. Now the tendon
+    force is in fiber–tendon equilibrium at each activation: the torque of a = 0.3 gives a = 0.3."""
     text = spec_text("dg_compliant_pennated", "hinge_chain", "constant", "planar")
     model = nmsgen.build(nmsgen.parse_spec(text.replace('activation = { type = "first_order", initial = 0.2 }',
                                                         "activation = 0.2"), "constant_activation.toml"))
     assert "m.activation" in model.parameters
-    with pytest.raises(NmsgenError, match=r"static optimization: muscle 'm' .*normalized_tendon_force"):
-        static_optimization(model, _rest(model), ["m"])
+    torques = static_muscle_torques(model, _rest(model), ["m"], {"m": 0.3})
+    assert not np.allclose(torques, static_muscle_torques(model, _rest(model), ["m"], {"m": 0.6}))
+    assert static_optimization(model, _rest(model), ["m"], torques=list(torques)).activations["m"] == \
+        pytest.approx(0.3, abs=1e-8)
