@@ -28,7 +28,8 @@ NmsgenError; nothing else (a raw KeyError, a traceback, a wrong number) passes:
 * reflexes (the muscle excitation-driven): during the first loop delay the reflex run equals a
   reflex-free run driven by the constant-history drive (exact delays);
 * optimize: rest to rest without gravity, conditions met, the replay of its controls within 1 %
-  (cells with muscle dynamics beyond Brown–Scott–Loeb without tendon are known failures: xfail);
+  (every cell, muscle dynamics included: a compliant tendon starts in equilibrium, see
+  nmsgen/optimal/transcription.py);
 * animate: the page of a ``simulate`` run.
 
 ``make test`` runs a pairwise covering set of (muscle, skeleton, geometry); ``make matrix``
@@ -181,26 +182,8 @@ CONSUMERS = ("build", "moment_arms", "induced", "static_optimization", "impedanc
 FULL = [cell for cell in itertools.product(MUSCLES, SKELETONS, GEOMETRIES, ("planar", "spatial"), CONSUMERS)
         if not (cell[1] == "spherical" and cell[3] == "planar")]
 COVERING = _pairwise(FULL)
-#: Cells that fail today (not fixed here; see the report): optimal control of a model with muscle
-#: dynamics on a 10-interval mesh — a compliant tendon's junction mass is far too stiff for the mesh
-#: (the replay drifts by ~150 rad/s), De Groote's compliant tendon leaves IPOPT in restoration,
-#: and the rigid De Groote muscle's excitation-driven solution drifts by 0.4 rad/s in replay.
-KNOWN_FAILURE = pytest.mark.xfail(strict=False, reason="optimal control with muscle dynamics on a coarse mesh: "
-                                  "the replay contradicts the solution (not fixed; see the module doc)")
-#: The floating base (planar_base) moved by a muscle on a 10-interval mesh: IPOPT meets a NaN in the
-#: constraints on some roundings of the same problem and stops at Invalid_Number_Detected after ~1,200
-#: iterations (seen in CI after the print-order change of the point programs; it converged before).
-FLOATING_BASE_FAILURE = pytest.mark.xfail(strict=False, reason="muscle-driven optimal control of the floating base: "
-                                          "IPOPT may stop at Invalid_Number_Detected (not fixed)")
-
-
 def _marks(cell: tuple) -> list:
-    marks = [] if cell in COVERING else [pytest.mark.matrix]
-    if cell[4] == "optimize" and cell[0] != "bsl_none":
-        marks.append(KNOWN_FAILURE)
-    elif cell[4] == "optimize" and cell[1] == "planar_base":
-        marks.append(FLOATING_BASE_FAILURE)
-    return marks
+    return [] if cell in COVERING else [pytest.mark.matrix]
 
 
 CELLS = [pytest.param(*cell, id="-".join(cell), marks=_marks(cell)) for cell in FULL]
