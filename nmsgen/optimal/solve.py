@@ -203,7 +203,11 @@ def replay(solution: Solution, substeps: int = 10, rtol: float = 1e-10) -> Repla
     model, times = solution.model, solution.times
     fine = np.linspace(0.0, solution.duration, (len(times) - 1) * substeps + 1)
     mids = 0.5 * (fine[:-1] + fine[1:])
-    schedule = {name: [(float(t), float(np.interp(m, times, solution.controls[:, k])))
+    # IPOPT may leave a control outside its bounds by its bound relaxation (~1e-8 relative): an
+    # excitation of −1e-9, which the model refuses; the replay drives the controls clipped back.
+    low, high = control_bounds(solution.problem, model, solution.control_names)
+    controls = np.clip(solution.controls, low, high)
+    schedule = {name: [(float(t), float(np.interp(m, times, controls[:, k])))
                        for t, m in zip(fine[:-1], mids)]
                 for k, name in enumerate(solution.control_names)}
     trajectory = simulate(model, solution.duration, solution.duration / (len(times) - 1), x0=solution.states[0],

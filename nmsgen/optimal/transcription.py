@@ -100,6 +100,11 @@ def quadrature_weights(problem: OptimalControlProblem) -> np.ndarray:
 #: OpenSim's [0, 5] F0 (its inverse tendon curve needs F̃_T > −0.2). Without these bounds a free
 #: initial muscle state let the optimizer start from a negative activation.
 MUSCLE_STATE_RANGES = {".activation": (0.0, 1.0), ".normalized_tendon_force": (0.0, 5.0)}
+#: The least activation of a muscle whose tendon state is its force (De Groote's explicit mode,
+#: as OpenSim's): its fiber velocity follows from f_V = (F̃_T / cos α − f_PE) / (a f_L), singular at
+#: a = 0; near it the tendon's transient is far faster than any mesh (IPOPT met NaN, the replay
+#: drifted). OpenSim's Millard muscle's minimum_activation.
+EXPLICIT_TENDON_MINIMUM_ACTIVATION = 0.01
 
 
 def state_bounds(problem: OptimalControlProblem, model: CompiledModel) -> tuple[np.ndarray, np.ndarray]:
@@ -114,6 +119,8 @@ def state_bounds(problem: OptimalControlProblem, model: CompiledModel) -> tuple[
         for suffix, (lo, hi) in MUSCLE_STATE_RANGES.items():
             if k >= 2 * model.n_coordinates and name.endswith(suffix):
                 low[k], high[k] = lo, hi
+        if name.endswith(".activation") and name[:-len("activation")] + "normalized_tendon_force" in model.state_names:
+            low[k] = EXPLICIT_TENDON_MINIMUM_ACTIVATION
     for name, (lo, hi) in problem.bounds.items():
         if name in model.state_names:
             k = model.state_names.index(name)
@@ -129,7 +136,9 @@ def check_conditions(problem: OptimalControlProblem, model: CompiledModel) -> No
             if name in model.state_names:
                 k = model.state_names.index(name)
                 if not low[k] <= value <= high[k]:
-                    origin = "its bounds" if name in problem.bounds else "the joint's range (widen it in [bounds])"
+                    origin = ("its bounds" if name in problem.bounds else
+                              "the joint's range (widen it in [bounds])" if k < 2 * model.n_coordinates else
+                              "the muscle state's physical range")
                     raise ProblemError(problem.file, f"{table}.{name}",
                                        f"{value:g} is outside {origin}, [{low[k]:g}, {high[k]:g}]")
 

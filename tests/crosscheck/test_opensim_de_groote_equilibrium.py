@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_opensim_de_groote import BODY, POINTS, PROPERTIES, spec_text
+from de_groote_lever import BODY, POINTS, PROPERTIES, spec_text
 
 import nmsgen
 from nmsgen.analyses.fiber_equilibrium import equilibrate_tendon_forces
