@@ -88,6 +88,7 @@ from ..compiled import CompiledModel
 from ..errors import ModelError
 from ..muscle.registry import muscle_model
 from .endpoint_matrices import Ellipse, Ellipsoid, directions, ellipse, ellipsoid, endpoint_matrix, endpoint_motion
+from .fiber_equilibrium import STATE_SUFFIX as TENDON_FORCE_SUFFIX
 from .steady_motion import SteadyMotion, model_function, muscle_outputs
 
 __all__ = ["EndpointImpedance", "Ellipse", "Ellipsoid", "ImpedanceWarning", "Imbalance", "Measurement",
@@ -183,6 +184,8 @@ def _check_fascicle_states(model: CompiledModel) -> None:
     for index in model.equilibrium_states:
         state = model.state_names[index]
         muscle = state.rpartition(".")[0]
+        if state.endswith(TENDON_FORCE_SUFFIX):
+            continue  # stiffness only (fiber_equilibrium); steady motion refused by SteadyMotion.steady_state
         if not state.endswith(".fascicle_length") or model.state_names[index + 1:index + 2] != (f"{muscle}.fascicle_velocity",):
             raise ModelError(f"endpoint impedance: muscle '{muscle}' has a compliant tendon whose state is '{state}', "
                              "not a fascicle length and velocity; the quasi-static tendon rules need those "
@@ -235,8 +238,9 @@ class EndpointImpedance:
         self._forcing = ca.Function("quasi_static_forcing", [x, r, p], [forces])
         self._gravity = ca.Function("gravity", [x, p], [model_function(self.model, "generalized_forces", x, ca.MX.zeros(r.shape), p=p)[0]])
         self._motion = SteadyMotion(model, self.parameters, self.inputs, self.tendon_rule)
-        self._lengths = self._motion.lengths
-        if self._lengths:
+        # Every compliant tendon's state, re-equilibrated after a displacement (both kinds).
+        self._equilibrium = list(model.equilibrium_states)
+        if self._equilibrium:
             residual = model_function(self.model, "tendon_equilibrium", x, r, p=p)
             self._residual = ca.Function("residual", [x, r, p], [residual])
 
@@ -267,7 +271,7 @@ class EndpointImpedance:
         """Zero speeds, compliant fascicles in equilibrium with their tendons."""
         state = np.array(x, float)
         state[self.model.n_coordinates:2 * self.model.n_coordinates] = 0.0
-        if not self._lengths:
+        if not self._equilibrium:
             return state
         return self.model.tendon_equilibrium(state, self.inputs, self._given)
 
@@ -416,11 +420,11 @@ class EndpointImpedance:
         derivative = ca.Function("dfdx", [x], [ca.jacobian(f, x)])
         full = np.array(derivative(base))
         dfdq = full[:, angles]
-        if self._lengths:
+        if self._equilibrium:
             residual = self._residual(x, self.inputs, parameters)
             jacobian = np.array(ca.Function("dRdx", [x], [ca.jacobian(residual, x)])(base))
-            dlength = -np.linalg.solve(jacobian[:, self._lengths], jacobian[:, angles])
-            dfdq = dfdq + full[:, self._lengths] @ dlength
+            dlength = -np.linalg.solve(jacobian[:, self._equilibrium], jacobian[:, angles])
+            dfdq = dfdq + full[:, self._equilibrium] @ dlength
         return -dfdq
 
     # -- attribution -----------------------------------------------------------------------------
@@ -467,17 +471,17 @@ class EndpointImpedance:
         values = ca.Function("parts", [variable], [parts[k] for k in names]).call([point])
         jacobians = [np.array(j) for j in
                      ca.Function("dparts", [variable], [ca.jacobian(parts[k], variable) for k in names]).call([point])]
-        if wrt == "q" and self._lengths:
+        if wrt == "q" and self._equilibrium:
             state = ca.MX.sym("x", model.n_states)
             residual = self._residual(state, self.inputs, self.parameters)
             r_x = np.array(ca.Function("dR", [state], [ca.jacobian(residual, state)])(base))
-            dlength = -np.linalg.solve(r_x[:, self._lengths], r_x[:, :n])
-            lengths = ca.MX.sym("l", len(self._lengths))
-            full = ca.vertcat(*[lengths[self._lengths.index(i)] if i in self._lengths else ca.DM(base[i])
+            dlength = -np.linalg.solve(r_x[:, self._equilibrium], r_x[:, :n])
+            lengths = ca.MX.sym("l", len(self._equilibrium))
+            full = ca.vertcat(*[lengths[self._equilibrium.index(i)] if i in self._equilibrium else ca.DM(base[i])
                                 for i in range(model.n_states)])
             along = self._parts(full)
             by_length = ca.Function("dparts_dl", [lengths], [ca.jacobian(along[k], lengths) for k in names]).call(
-                [base[self._lengths]])
+                [base[self._equilibrium]])
             jacobians = [j + np.array(l) @ dlength for j, l in zip(jacobians, by_length)]
         return {k: (np.array(v).ravel(), j) for k, v, j in zip(names, values, jacobians)}
 

@@ -11,6 +11,8 @@ import numpy as np
 
 from ..compiled import CompiledModel
 from ..errors import ModelError
+from .fiber_equilibrium import STATE_SUFFIX as TENDON_FORCE_SUFFIX
+from .fiber_equilibrium import tendon_force_states
 
 STEADY_TOLERANCE = 1e-12       # steady-motion residual: force in F0, fascicle velocity in L0/s
 ACCEPTED = 1e-9                # steady-motion residual accepted (same units)
@@ -36,8 +38,20 @@ def compliant_muscles(model: CompiledModel) -> list[tuple[str, int]]:
     names = []
     for index in model.equilibrium_states:
         state = model.muscle_states[index - 2 * model.n_coordinates]
-        names.append((state.rsplit(".", 1)[0], index))
+        if not state.endswith(TENDON_FORCE_SUFFIX):  # Brown–Scott–Loeb fascicle (length, velocity)
+            names.append((state.rsplit(".", 1)[0], index))
     return names
+
+
+def _refuse_tendon_force_motion(model: CompiledModel, state: np.ndarray) -> None:
+    """Steady motion (viscosity, ``moving``) of a muscle whose tendon state is its force (De
+    Groote's): no rule yet; refused with its name (its stiffness, at rest, is measured)."""
+    n = model.n_coordinates
+    muscles = tendon_force_states(model)
+    if muscles and np.any(np.asarray(state, float)[n:2 * n] != 0.0):
+        raise ModelError(f"endpoint impedance: muscle '{next(iter(muscles))}' has a compliant tendon whose state is its "
+                         "force; its steady motion (viscosity) has no rule yet, only its stiffness at rest is "
+                         'measured (or give it tendon = "rigid")')
 
 
 class SteadyMotion:
@@ -233,6 +247,7 @@ class SteadyMotion:
 
     def steady_state(self, state: np.ndarray) -> np.ndarray:
         """``state`` (speeds set) in steady motion; raises ModelError if a fascicle has none."""
+        _refuse_tendon_force_motion(self.model, state)
         if self.tendon_rule == "resting_fascicle":
             return np.array(self._steady(state, self.inputs, self.parameters)).ravel()
         if not self.lengths:

@@ -28,7 +28,8 @@ NmsgenError; nothing else (a raw KeyError, a traceback, a wrong number) passes:
 * reflexes (the muscle excitation-driven): during the first loop delay the reflex run equals a
   reflex-free run driven by the constant-history drive (exact delays);
 * optimize: rest to rest without gravity, conditions met, the replay of its controls within 1 %
-  (cells with muscle dynamics beyond Brown–Scott–Loeb without tendon are known failures: xfail);
+  (every cell, muscle dynamics included: a compliant tendon starts in equilibrium, see
+  nmsgen/optimal/transcription.py);
 * animate: the page of a ``simulate`` run.
 
 ``make test`` runs a pairwise covering set of (muscle, skeleton, geometry); ``make matrix``
@@ -102,8 +103,13 @@ def _muscle(kind: str, geometry: str, skeleton: str, derivation: str, path_lengt
         lines.append(f'path = [{{ segment = "{origin}", position = {_position(at_origin, spatial)} }}, '
                      f'{{ segment = "{insertion}", position = {_position(at_insertion, spatial)} }}]')
     if kind.startswith("bsl"):
-        lines += ["max_isometric_force = 200.0", "optimal_fascicle_length = 0.1", "max_fascicle_length = 0.13",
-                  'properties = "III"', "activation = 0.2"]
+        # Along a path, the fascicle at 0.95 L0 at the initial posture (as with a constant moment arm);
+        # L0 = 0.1 m would leave it at ~3 L0, its passive force ~30 F0 and far too stiff for the
+        # optimal control's mesh.
+        tendon = 0.05 if kind == "bsl_compliant" else 0.0
+        optimal = 0.1 if path_length is None else (path_length - tendon) / 0.95
+        lines += ["max_isometric_force = 200.0", f"optimal_fascicle_length = {optimal!r}",
+                  f"max_fascicle_length = {1.3 * optimal!r}", 'properties = "III"', "activation = 0.2"]
         if geometry == "constant":
             lines.append("initial_fascicle_length = 0.95")
         if kind == "bsl_compliant":
@@ -132,7 +138,7 @@ def _path_length(skeleton: str, geometry: str, derivation: str) -> float:
         return 0.2
     key = (skeleton, geometry, derivation)
     if key not in _PATH_LENGTHS:
-        model = nmsgen.build(nmsgen.parse_spec(spec_text("bsl_none", skeleton, geometry, derivation)))
+        model = nmsgen.build(nmsgen.parse_spec(_spec_text("bsl_none", skeleton, geometry, derivation, None)))
         _PATH_LENGTHS[key] = model.muscle("m", model.initial_state)[model.muscle_schema("m").path_length]
     return _PATH_LENGTHS[key]
 
@@ -143,10 +149,14 @@ _SEGMENT_3D = re.compile(r"com = \[([^,\]]+), ([^,\]]+), [^,\]]+\]\ninertia = \[
 def spec_text(muscle: str, skeleton: str, geometry: str, derivation: str) -> str:
     """The cell's spec. ``derivation = "planar"`` writes each segment's centre of mass in the plane
     and its Izz alone (the planar derivation); ``"spatial"`` its 3-D com and [Ixx, Iyy, Izz]."""
+    length = None if muscle.startswith("bsl") and geometry == "constant" else _path_length(skeleton, geometry, derivation)
+    return _spec_text(muscle, skeleton, geometry, derivation, length)
+
+
+def _spec_text(muscle: str, skeleton: str, geometry: str, derivation: str, length: float | None) -> str:
     text = SKELETON_DATA[skeleton][0]()
     if derivation == "planar":
         text = _SEGMENT_3D.sub(r"com = [\1, \2]\ninertia = \3", text)
-    length = None if muscle.startswith("bsl") else _path_length(skeleton, geometry, derivation)
     insertion = SKELETON_DATA[skeleton][3]
     return text + f'\n[[points]]\nname = "tip"\nsegment = "{insertion}"\nposition = "distal"\n' \
         + _muscle(muscle, geometry, skeleton, derivation, length)
@@ -172,26 +182,8 @@ CONSUMERS = ("build", "moment_arms", "induced", "static_optimization", "impedanc
 FULL = [cell for cell in itertools.product(MUSCLES, SKELETONS, GEOMETRIES, ("planar", "spatial"), CONSUMERS)
         if not (cell[1] == "spherical" and cell[3] == "planar")]
 COVERING = _pairwise(FULL)
-#: Cells that fail today (not fixed here; see the report): optimal control of a model with muscle
-#: dynamics on a 10-interval mesh — a compliant tendon's junction mass is far too stiff for the mesh
-#: (the replay drifts by ~150 rad/s), De Groote's compliant tendon leaves IPOPT in restoration,
-#: and the rigid De Groote muscle's excitation-driven solution drifts by 0.4 rad/s in replay.
-KNOWN_FAILURE = pytest.mark.xfail(strict=False, reason="optimal control with muscle dynamics on a coarse mesh: "
-                                  "the replay contradicts the solution (not fixed; see the module doc)")
-#: The floating base (planar_base) moved by a muscle on a 10-interval mesh: IPOPT meets a NaN in the
-#: constraints on some roundings of the same problem and stops at Invalid_Number_Detected after ~1,200
-#: iterations (seen in CI after the print-order change of the point programs; it converged before).
-FLOATING_BASE_FAILURE = pytest.mark.xfail(strict=False, reason="muscle-driven optimal control of the floating base: "
-                                          "IPOPT may stop at Invalid_Number_Detected (not fixed)")
-
-
 def _marks(cell: tuple) -> list:
-    marks = [] if cell in COVERING else [pytest.mark.matrix]
-    if cell[4] == "optimize" and cell[0] != "bsl_none":
-        marks.append(KNOWN_FAILURE)
-    elif cell[4] == "optimize" and cell[1] == "planar_base":
-        marks.append(FLOATING_BASE_FAILURE)
-    return marks
+    return [] if cell in COVERING else [pytest.mark.matrix]
 
 
 CELLS = [pytest.param(*cell, id="-".join(cell), marks=_marks(cell)) for cell in FULL]
@@ -467,12 +459,16 @@ CHECKS = {"build": check_build, "moment_arms": check_moment_arms, "induced": che
 
 # -- regressions: each failed before its fix -------------------------------------------------------
 
-def test_impedance_refuses_a_compliant_de_groote_muscle_by_name():
-    """Was a raw ``KeyError: 'm.optimal_fascicle_length'`` at construction (the tendon rules move
-    Brown–Scott–Loeb's fascicle length and velocity states; De Groote's state is the tendon force)."""
+def test_impedance_of_a_compliant_de_groote_muscle_stiffness_not_viscosity():
+    """Was a raw ``KeyError: 'm.optimal_fascicle_length'`` at construction, then a refusal: the
+    stiffness re-equilibrates the tendon force (nmsgen.analyses.fiber_equilibrium; checked by the
+    impedance cells); its steady motion has no rule, so the viscosity is refused by name."""
     model = built("dg_compliant_pennated", "hinge_chain", "constant", "planar")
-    with pytest.raises(NmsgenError, match=r"endpoint impedance: muscle 'm' .*m\.normalized_tendon_force.*rigid"):
-        EndpointImpedance(model, "tip", model.parameter_vector())
+    impedance = EndpointImpedance(model, "tip", model.parameter_vector())
+    base = impedance.equilibrate(_rest(model))
+    assert np.all(np.isfinite(impedance.joint_stiffness(base)))
+    with pytest.raises(NmsgenError, match=r"endpoint impedance: muscle 'm' .*steady motion"):
+        impedance.viscosity_jacobian(base, np.array([1.0, 0.0]))
 
 
 @pytest.mark.parametrize("muscle", ["dg_rigid", "bsl_first_order"])
@@ -494,12 +490,15 @@ def test_static_optimization_sets_an_activation_state(muscle):
     assert optimum.activations["m"] == pytest.approx(0.4, abs=1e-8)
 
 
-def test_static_optimization_refuses_a_compliant_de_groote_muscle_by_name():
-    """Was a raw ``numpy.linalg.LinAlgError: SVD did not converge`` with a constant activation: the
-    fascicle force at a state of normalized tendon force does not depend on the activation."""
+def test_static_optimization_of_a_compliant_de_groote_muscle_with_a_constant_activation():
+    """Was a raw ``numpy.linalg.LinAlgError: SVD did not converge``, then a refusal: the fascicle
+    force at a state of normalized tendon force does not depend on the activation. Now the tendon
+    force is in fiber–tendon equilibrium at each activation: the torque of a = 0.3 gives a = 0.3."""
     text = spec_text("dg_compliant_pennated", "hinge_chain", "constant", "planar")
     model = nmsgen.build(nmsgen.parse_spec(text.replace('activation = { type = "first_order", initial = 0.2 }',
                                                         "activation = 0.2"), "constant_activation.toml"))
     assert "m.activation" in model.parameters
-    with pytest.raises(NmsgenError, match=r"static optimization: muscle 'm' .*normalized_tendon_force"):
-        static_optimization(model, _rest(model), ["m"])
+    torques = static_muscle_torques(model, _rest(model), ["m"], {"m": 0.3})
+    assert not np.allclose(torques, static_muscle_torques(model, _rest(model), ["m"], {"m": 0.6}))
+    assert static_optimization(model, _rest(model), ["m"], torques=list(torques)).activations["m"] == \
+        pytest.approx(0.3, abs=1e-8)
