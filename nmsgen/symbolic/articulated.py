@@ -31,6 +31,7 @@ from typing import Callable, Mapping
 import sympy
 
 from .angles import exact_angle
+from .coordinates import coordinate_values, exact, transform_amount, transforms_of
 from .recursive import EvaluationProgram
 
 Vector = tuple  # three SymPy expressions
@@ -76,6 +77,39 @@ class Joint:
     axis: Vector
     location: Vector
     orientation: Matrix3 | None = None
+
+
+@dataclass(frozen=True)
+class JointMotion:
+    """One axis of a transform joint: a rotation about (``kind`` ``"rotation"``) or a translation
+    along (``"translation"``) the unit ``axis`` by ``amount`` (rad or m), an expression of at most
+    one degree of freedom, the coordinate of index ``coordinate`` (None: a constant). A
+    translation's axis is in the joint frame in the parent, a rotation's in the frame the joint's
+    previous rotations reached (OpenSim's SpatialTransform)."""
+
+    kind: str
+    axis: Vector
+    amount: sympy.Expr
+    coordinate: int | None
+
+
+@dataclass(frozen=True)
+class TransformJoint:
+    """A joint whose child frame is a function of coordinates (sliders, planar bases, custom
+    joints, frame offsets, locked and coupled coordinates): the joint frame in the parent
+    (``location``, m, parent coordinates; ``orientation``, E parent → joint frame, None: aligned),
+    translated by its translations and turned by its rotations in sequence (``motions``), is the
+    joint frame in the child (``child_location``, m, child coordinates; ``child_orientation``, E
+    child → joint frame)."""
+
+    name: str
+    parent: str
+    child: str
+    location: Vector
+    orientation: Matrix3 | None
+    motions: tuple[JointMotion, ...]
+    child_location: Vector = ZERO_VECTOR
+    child_orientation: Matrix3 | None = None
 
 
 @dataclass(frozen=True)
@@ -341,15 +375,22 @@ def _prune(assignments: list, outputs) -> tuple:
 @dataclass(frozen=True)
 class _Frame:
     """One moving frame as the passes see it: its parent, coordinate, transform parent → frame,
-    motion subspace, lumped inertia and external spatial force (both in the frame's coordinates)."""
+    motion subspace, lumped inertia and external spatial force (both in the frame's coordinates).
+
+    A frame of a transform joint (:class:`nmsgen.symbolic.articulated.TransformJoint`) may have no
+    coordinate (``subspace`` None: fixed to its parent), and states the joint velocity ``product``
+    v_J its velocity-product acceleration is ``v × v_J + bias`` of (``bias`` the joint's
+    ``c_J = Ṡ q̇``); without them a frame's joint velocity is ``S u`` and its bias zero."""
 
     name: str
     parent: str
-    coordinate: int
+    coordinate: int | None
     transform: Transform
-    subspace: tuple[Vector, Vector]
+    subspace: tuple[Vector, Vector] | None
     inertia: SpatialInertia
     external: tuple[Vector, Vector]
+    product: tuple[Vector, Vector] | None = None
+    bias: tuple[Vector, Vector] | None = None
 
 
 def program(joints: tuple[Joint, ...], bodies: tuple[RigidBody, ...], loads: tuple[PointForce, ...],
@@ -363,22 +404,30 @@ def program(joints: tuple[Joint, ...], bodies: tuple[RigidBody, ...], loads: tup
     along the world's −y; ``generalized_forces`` are the forces conjugate to the coordinates
     (joint and limit torques, muscles' r F; N m or N); ``loads`` are world-frame point forces."""
     build = _Builder(prefix)
-    frames, upward = _local_frames(build, joints, bodies, loads, base, base_rotation, gravity, coordinates)
+    frames, upward = _local_frames(build, joints, bodies, loads, base, base_rotation, gravity, coordinates,
+                                   speeds)
     return _passes(build, frames, base, upward, generalized_forces, speeds)
 
 
 def _local_frames(build: _Builder, joints, bodies, loads, base: str, base_rotation: Matrix3, gravity: sympy.Expr,
-                  coordinates) -> tuple[tuple["_Frame", ...], tuple[Vector, Vector]]:
-    """The frames of ``joints`` in their own coordinates, and the base's upward acceleration."""
-    by_frame = {joint.frame: joint for joint in joints}
-    transform: dict[str, Transform] = {}
-    for joint in joints:
-        kind = JOINT_KINDS[joint.kind]
-        x = _compose(kind.transform(build, joint.axis, coordinates[joint.coordinate]),
-                     Transform(joint.orientation, joint.location))
-        transform[joint.frame] = Transform(None if x.rotation is None else build.matrix(x.rotation),
-                                           build.vector(x.translation))
-    inertia = {joint.frame: _zero_inertia() for joint in joints}
+                  coordinates, speeds) -> tuple[tuple["_Frame", ...], tuple[Vector, Vector]]:
+    """The frames of ``joints`` (:class:`Joint`\ s or :class:`TransformJoint`\ s) in their own
+    coordinates, and the base's upward acceleration."""
+    if joints and isinstance(joints[0], TransformJoint):
+        skeleton = [f for joint in joints for f in _transform_joint_frames(build, joint, coordinates, speeds)]
+    else:
+        skeleton = []
+        for joint in joints:
+            kind = JOINT_KINDS[joint.kind]
+            x = _compose(kind.transform(build, joint.axis, coordinates[joint.coordinate]),
+                         Transform(joint.orientation, joint.location))
+            skeleton.append(_Frame(joint.frame, joint.parent, joint.coordinate,
+                                   Transform(None if x.rotation is None else build.matrix(x.rotation),
+                                             build.vector(x.translation)),
+                                   JOINT_KINDS[joint.kind].motion_subspace(joint.axis), None, None))
+    by_frame = {frame.name: frame for frame in skeleton}
+    transform = {frame.name: frame.transform for frame in skeleton}
+    inertia = {frame.name: _zero_inertia() for frame in skeleton}
     for body in bodies:
         if body.frame in inertia:
             inertia[body.frame] = inertia[body.frame].plus(_body_inertia(body))
@@ -387,23 +436,99 @@ def _local_frames(build: _Builder, joints, bodies, loads, base: str, base_rotati
 
     def world_to_frame(frame: str) -> Matrix3:
         if frame not in orientation:
-            joint = by_frame[frame]
-            parent = world_to_frame(joint.parent)
+            parent = world_to_frame(by_frame[frame].parent)
             rotation = transform[frame].rotation
             orientation[frame] = parent if rotation is None else build.matrix(_product(rotation, parent))
         return orientation[frame]
 
-    external = {joint.frame: (ZERO_VECTOR, ZERO_VECTOR) for joint in joints}
+    external = {frame.name: (ZERO_VECTOR, ZERO_VECTOR) for frame in skeleton}
     for load in loads:
         if load.frame not in external:
             continue  # a force on the fixed base does no work
         force = build.vector(_apply(world_to_frame(load.frame), load.force))
         n, f = external[load.frame]
         external[load.frame] = (_add(n, _cross(load.point, force)), _add(f, force))
-    frames = tuple(_Frame(joint.frame, joint.parent, joint.coordinate, transform[joint.frame],
-                          JOINT_KINDS[joint.kind].motion_subspace(joint.axis), inertia[joint.frame],
-                          external[joint.frame]) for joint in joints)
+    frames = tuple(_Frame(f.name, f.parent, f.coordinate, f.transform, f.subspace, inertia[f.name], external[f.name],
+                          f.product, f.bias) for f in skeleton)
     return frames, (ZERO_VECTOR, tuple(_apply(base_rotation, (ZERO, gravity, ZERO))))
+
+
+def _transform_joint_frames(build: _Builder, joint: TransformJoint, coordinates, speeds) -> list[_Frame]:
+    """The frames of one transform joint (inertia and external force still empty): one per degree
+    of freedom it depends on, at the child frame C, the first carrying the whole transform
+    parent → C and the others the identity (massless, chained); none but one fixed frame when
+    it has no degree of freedom.
+
+    The motion subspace of coordinate j, in C's coordinates, is ``S_j = Σ_k a_k'(q_j) X_{C←F_k} s_k``
+    over the joint's axes k it drives (amount a_k, unit motion s_k of axis k in the frame F_k it
+    moves, F the frame after the translations for a translation); the joint velocity
+    ``v_J = Σ_k ρ_k w_k`` (``w_k = X_{C←F_k} s_k``, ``ρ_k = a_k' q̇_j``) and, since
+    ``d/dt (X_{C←F} m) = −v_{C/F} × X_{C←F} m``, ``c_J = Ṡ q̇ = Σ_k (a_k'' q̇_j² w_k − ρ_k v_{C/F_k} × w_k)``
+    with ``v_{C/F_k}`` the velocity of C relative to F_k (the rotations after axis k); the last
+    frame carries ``v_J`` and ``c_J``."""
+    zero = (ZERO_VECTOR, ZERO_VECTOR)
+    rotations = [m for m in joint.motions if m.kind == "rotation"]
+    translations = [m for m in joint.motions if m.kind == "translation"]
+    # X_{C←B}, B the joint frame in the child: C's axes E_{B←C}ᵀ, its origin −E_{B←C} c (B coordinates).
+    e_bc = joint.child_orientation
+    offset = joint.child_location if e_bc is None else _apply(e_bc, joint.child_location)
+    x = Transform(None if e_bc is None else _transpose(e_bc), tuple(-e for e in offset))
+    unit: list[tuple[Vector, Vector]] = []  # w_k, in the order of joint.motions' rotations then translations
+    for motion in reversed(rotations):
+        unit.append(_pair(build.vector(_six(_transform_motion(x, (motion.axis, ZERO_VECTOR))))))
+        e = _rotation_transform(build, motion.axis, motion.amount).rotation
+        x = _compose(x, Transform(e, ZERO_VECTOR))
+        x = Transform(None if x.rotation is None else build.matrix(x.rotation), build.vector(x.translation))
+    unit.reverse()
+    for motion in translations:
+        unit.append(_pair(build.vector(_six(_transform_motion(x, (ZERO_VECTOR, motion.axis))))))
+    moved = ZERO_VECTOR
+    for motion in translations:
+        moved = _add(moved, _scale(motion.amount, motion.axis))
+    whole = _compose(_compose(x, Transform(None, moved)), Transform(joint.orientation, joint.location))
+    whole = Transform(None if whole.rotation is None else build.matrix(whole.rotation), build.vector(whole.translation))
+    motions = rotations + translations
+    slopes, rates, curvature_terms = [], [], []
+    for motion in motions:
+        if motion.coordinate is None:
+            slopes.append(ZERO), rates.append(ZERO), curvature_terms.append(ZERO)
+            continue
+        q, u = coordinates[motion.coordinate], speeds[motion.coordinate]
+        slope = build.define(sympy.diff(motion.amount, q))
+        slopes.append(slope)
+        rates.append(build.define(slope * u))
+        curvature_terms.append(build.define(sympy.diff(motion.amount, q, 2) * u**2))
+    order = list(dict.fromkeys(m.coordinate for m in motions if m.coordinate is not None))
+    if not order:
+        return [_Frame(joint.child, joint.parent, None, whole, None, _zero_inertia(), zero)]
+    # v_{C/F_k} is the rotations' velocity after axis k (all of them for a translation).
+    rotating, bias = zero, zero
+    for k in list(reversed(range(len(rotations)))) + list(range(len(rotations), len(motions))):
+        if motions[k].coordinate is None:
+            continue
+        w, crossed = unit[k], _cross_motion(rotating, unit[k])
+        bias = tuple(_add(b, _add(_scale(curvature_terms[k], wk), _scale(-rates[k], ck)))
+                     for b, wk, ck in zip(bias, w, crossed))
+        if k < len(rotations):
+            rotating = tuple(_add(v, _scale(rates[k], wk)) for v, wk in zip(rotating, w))
+    joint_velocity = zero
+    for k, w in enumerate(unit):
+        joint_velocity = tuple(_add(v, _scale(rates[k], wk)) for v, wk in zip(joint_velocity, w))
+    frames = []
+    for position, coordinate in enumerate(order):
+        column = zero
+        for k, motion in enumerate(motions):
+            if motion.coordinate == coordinate:
+                column = tuple(_add(c, _scale(slopes[k], wk)) for c, wk in zip(column, unit[k]))
+        last = position == len(order) - 1
+        frames.append(_Frame(
+            joint.child if last else f"{joint.name}:{position}",
+            joint.parent if position == 0 else f"{joint.name}:{position - 1}",
+            coordinate, whole if position == 0 else Transform(None, ZERO_VECTOR),
+            _pair(build.vector(_six(column))), _zero_inertia(), zero,
+            _pair(build.vector(_six(joint_velocity))) if last else zero,
+            _pair(build.vector(_six(bias))) if last else None))
+    return frames
 
 
 def recursive_program(joints: tuple[Joint, ...], bodies: tuple[RigidBody, ...], loads: tuple[PointForce, ...],
@@ -415,7 +540,8 @@ def recursive_program(joints: tuple[Joint, ...], bodies: tuple[RigidBody, ...], 
     accelerations (Featherstone 2008, ch. 5–6): ``f = τ − bias``, ``M_ii = Sᵢᵀ Iᶜᵢ Sᵢ`` and, up the
     tree, ``M_ij = S_jᵀ (X…ᵀ Iᶜᵢ Sᵢ)``."""
     build = _Builder(prefix)
-    frames, upward = _local_frames(build, joints, bodies, loads, base, base_rotation, gravity, coordinates)
+    frames, upward = _local_frames(build, joints, bodies, loads, base, base_rotation, gravity, coordinates,
+                                   speeds)
     n = len(speeds)
     by_name = {frame.name: frame for frame in frames}
     velocity: dict[str, tuple[Vector, Vector]] = {base: (ZERO_VECTOR, ZERO_VECTOR)}
@@ -423,12 +549,13 @@ def recursive_program(joints: tuple[Joint, ...], bodies: tuple[RigidBody, ...], 
     force: dict[str, tuple[Vector, Vector]] = {}
     inertia = {frame.name: _defined_inertia(build, frame.inertia) for frame in frames}
     for frame in frames:
-        s = frame.subspace
-        joint_velocity = (_scale(speeds[frame.coordinate], s[0]), _scale(speeds[frame.coordinate], s[1]))
+        joint_velocity = _column_velocity(frame, speeds)
         carried = _transform_motion(frame.transform, velocity[frame.parent])
         v = _pair(build.vector(_six((_add(carried[0], joint_velocity[0]), _add(carried[1], joint_velocity[1])))))
         velocity[frame.name] = v
-        bias = _cross_motion(v, joint_velocity)
+        bias = _cross_motion(v, joint_velocity if frame.product is None else frame.product)
+        if frame.bias is not None:
+            bias = (_add(bias[0], frame.bias[0]), _add(bias[1], frame.bias[1]))
         moved = _transform_motion(frame.transform, acceleration[frame.parent])
         a = _pair(build.vector(_six((_add(moved[0], bias[0]), _add(moved[1], bias[1])))))
         acceleration[frame.name] = a
@@ -442,31 +569,48 @@ def recursive_program(joints: tuple[Joint, ...], bodies: tuple[RigidBody, ...], 
     for frame in reversed(frames):
         f = _pair(build.vector(_six(force[frame.name])))
         s = frame.subspace
-        bias_torque[frame.name] = build.define(_dot(s[0], f[0]) + _dot(s[1], f[1]))
+        if s is not None:
+            bias_torque[frame.name] = build.define(_dot(s[0], f[0]) + _dot(s[1], f[1]))
         if frame.parent in force:
             moved = _force_to_parent(frame.transform, f)
             force[frame.parent] = (_add(force[frame.parent][0], moved[0]), _add(force[frame.parent][1], moved[1]))
             reduced = _defined_inertia(build, composite[frame.name])
             composite[frame.parent] = composite[frame.parent].plus(_inertia_to_parent(build, frame.transform, reduced))
+    # M = Σ over pairs of frames (one an ancestor of the other) of S_jᵀ (X…ᵀ Iᶜᵢ Sᵢ), added into the
+    # entries of their coordinates: a coordinate that drives several joints (a coupler) sums them.
     matrix = sympy.zeros(n, n)
     for frame in frames:
+        if frame.subspace is None:
+            continue
         column = _pair(build.vector(_six(_defined_inertia(build, composite[frame.name]).times(frame.subspace))))
         s = frame.subspace
         i = frame.coordinate
-        matrix[i, i] = build.define(_dot(s[0], column[0]) + _dot(s[1], column[1]))
+        matrix[i, i] += build.define(_dot(s[0], column[0]) + _dot(s[1], column[1]))
         current = frame
         while current.parent in by_name:
             column = _pair(build.vector(_six(_force_to_parent(current.transform, column))))
             current = by_name[current.parent]
             s = current.subspace
-            matrix[i, current.coordinate] = matrix[current.coordinate, i] = build.define(
-                _dot(s[0], column[0]) + _dot(s[1], column[1]))
-    forcing = [ZERO] * n
+            if s is None:
+                continue
+            entry = build.define(_dot(s[0], column[0]) + _dot(s[1], column[1]))
+            matrix[i, current.coordinate] += entry
+            matrix[current.coordinate, i] += entry
+    forcing = list(generalized_forces)
     for frame in frames:
-        forcing[frame.coordinate] = generalized_forces[frame.coordinate] - bias_torque[frame.name]
+        if frame.subspace is not None:
+            forcing[frame.coordinate] -= bias_torque[frame.name]
     outputs = list(matrix) + forcing
     return EvaluationProgram(_prune(build.assignments, outputs), sympy.ImmutableMatrix(matrix),
                              sympy.ImmutableMatrix(n, 1, forcing))
+
+
+def _column_velocity(frame: _Frame, speeds: tuple[sympy.Expr, ...]) -> tuple[Vector, Vector]:
+    """``S u`` of one frame's coordinate (zero for a frame fixed to its parent)."""
+    if frame.subspace is None:
+        return ZERO_VECTOR, ZERO_VECTOR
+    s, u = frame.subspace, speeds[frame.coordinate]
+    return _scale(u, s[0]), _scale(u, s[1])
 
 
 def _passes(build: _Builder, frames: tuple[_Frame, ...], base: str, base_acceleration: tuple[Vector, Vector],
@@ -476,17 +620,20 @@ def _passes(build: _Builder, frames: tuple[_Frame, ...], base: str, base_acceler
     velocity: dict[str, tuple[Vector, Vector]] = {}
     bias_acceleration: dict[str, tuple[Vector, Vector]] = {}
     for frame in frames:
-        s = frame.subspace
-        joint_velocity = (_scale(speeds[frame.coordinate], s[0]), _scale(speeds[frame.coordinate], s[1]))
+        joint_velocity = _column_velocity(frame, speeds)
+        product = joint_velocity if frame.product is None else frame.product
         if frame.parent in velocity:
             carried = _transform_motion(frame.transform, velocity[frame.parent])
             velocity[frame.name] = _pair(build.vector(_six((_add(carried[0], joint_velocity[0]),
                                                             _add(carried[1], joint_velocity[1])))))
-            bias_acceleration[frame.name] = _pair(build.vector(_six(_cross_motion(velocity[frame.name],
-                                                                                  joint_velocity))))
-        else:  # the base does not move: v = S u and c = v × S u = 0
+            bias = _cross_motion(velocity[frame.name], product)
+            if frame.bias is not None:
+                bias = (_add(bias[0], frame.bias[0]), _add(bias[1], frame.bias[1]))
+            bias_acceleration[frame.name] = _pair(build.vector(_six(bias)))
+        else:  # the base does not move: v = S u and c = v × S u = 0 (plus a transform joint's c_J)
             velocity[frame.name] = _pair(build.vector(_six(joint_velocity)))
-            bias_acceleration[frame.name] = (ZERO_VECTOR, ZERO_VECTOR)
+            bias_acceleration[frame.name] = ((ZERO_VECTOR, ZERO_VECTOR) if frame.bias is None
+                                             else _pair(build.vector(_six(frame.bias))))
 
     # Bias forces v ×* I v − f_ext of the bodies alone.
     articulated = {frame.name: _defined_inertia(build, frame.inertia) for frame in frames}
@@ -506,6 +653,18 @@ def _passes(build: _Builder, frames: tuple[_Frame, ...], base: str, base_acceler
         inertia_a = _defined_inertia(build, articulated[name])
         bias_a = _pair(build.vector(_six(articulated_bias[name])))
         s = frame.subspace
+        if s is None:  # fixed to its parent: the whole inertia and bias move on, I^A c added
+            if frame.parent in articulated:
+                c6 = _six(bias_acceleration[name])
+                entries = _inertia_entries(inertia_a)
+                pushed = tuple(_six(bias_a)[i] + sum((entries[i][j] * c6[j] for j in range(6)), ZERO)
+                               for i in range(6))
+                parent = frame.parent
+                articulated[parent] = articulated[parent].plus(_inertia_to_parent(build, frame.transform, inertia_a))
+                moved = _force_to_parent(frame.transform, _pair(build.vector(pushed)))
+                articulated_bias[parent] = (_add(articulated_bias[parent][0], moved[0]),
+                                            _add(articulated_bias[parent][1], moved[1]))
+            continue
         u_column = _pair(build.vector(_six(inertia_a.times(s))))
         pivot = build.define(_dot(s[0], u_column[0]) + _dot(s[1], u_column[1]))
         inverse = build.define(1 / pivot)
@@ -539,6 +698,9 @@ def _passes(build: _Builder, frames: tuple[_Frame, ...], base: str, base_acceler
         carried = _transform_motion(frame.transform, acceleration[frame.parent])
         a_prime = _pair(build.vector(_six((_add(carried[0], bias_acceleration[name][0]),
                                            _add(carried[1], bias_acceleration[name][1])))))
+        if frame.subspace is None:
+            acceleration[name] = a_prime
+            continue
         u_column = column[name]
         qdd = build.define((remainder[name] - _dot(u_column[0], a_prime[0]) - _dot(u_column[1], a_prime[1]))
                            * inverse_pivot[name])
@@ -627,6 +789,12 @@ def spatial_tree(derivation, force_inputs: tuple[sympy.Expr, ...]):
             offset = tuple(location.to_matrix(parent_frame)) if k == 0 else ZERO_VECTOR
             joints.append(Joint(frame, parent, index, "rotation", UNIT_AXES[coordinate.axis], offset))
             parent, index = frame, index + 1
+    return (tuple(joints),) + _spatial_bodies_loads_base(derivation, force_inputs)
+
+
+def _spatial_bodies_loads_base(derivation, force_inputs: tuple[sympy.Expr, ...]):
+    """A spatial derivation's bodies, point loads, base name and base rotation (:func:`spatial_tree`)."""
+    spec = derivation.spec
 
     def in_frame(vector, segment: str) -> Vector:
         return tuple(sympy.sympify(vector.to_matrix(derivation.frames[segment])))
@@ -659,7 +827,7 @@ def spatial_tree(derivation, force_inputs: tuple[sympy.Expr, ...]):
     base = spec.base
     angle = exact_angle(base.angle)
     rotation = coordinate_rotation(UNIT_AXES["z"], sympy.cos(angle), sympy.sin(angle))
-    return tuple(joints), tuple(bodies), tuple(loads), base.name, rotation
+    return tuple(bodies), tuple(loads), base.name, rotation
 
 
 def spatial_program(derivation, gravity: sympy.Expr, generalized_forces: tuple[sympy.Expr, ...],
@@ -683,3 +851,136 @@ def spatial_recursive_programs(derivation, gravity: sympy.Expr, generalized_forc
     moving = recursive_program(joints, bodies, (), base, rotation, ZERO, zeros, derivation.coordinates,
                                derivation.speeds, "c")
     return full, still, moving
+
+
+# -- trees with transform joints ---------------------------------------------------------------
+
+
+def _body_fixed_xyz(angles: tuple[float, float, float]) -> Matrix3 | None:
+    """E (frame → turned frame) of body-fixed X-Y-Z ``angles`` (rad; OpenSim's frame orientation),
+    None when all are zero."""
+    if tuple(angles) == (0.0, 0.0, 0.0):
+        return None
+    rotation = None
+    for axis, angle in zip("xyz", angles):
+        exact_value = exact_angle(angle)
+        step = coordinate_rotation(UNIT_AXES[axis], sympy.cos(exact_value), sympy.sin(exact_value))
+        rotation = step if rotation is None else _product(step, rotation)
+    return rotation
+
+
+def transform_joints(spec, coordinates: tuple[sympy.Symbol, ...], place) -> tuple[TransformJoint, ...]:
+    """Every joint of ``spec`` as a :class:`TransformJoint` in the degrees of freedom
+    ``coordinates`` (locked coordinates are constants, coupled ones their couplers' functions:
+    :func:`nmsgen.symbolic.coordinates.coordinate_values`); ``place(position, segment, owner,
+    quantity)`` gives a spec position as a 3-vector (m) in the segment's frame, its numbers the
+    derivation's parameters."""
+    values = coordinate_values(spec, coordinates)
+    joints = []
+    for joint in spec.joints:
+        motions = []
+        for transform in transforms_of(joint):
+            amount = sympy.sympify(transform_amount(transform, values))
+            driven = [k for k, q in enumerate(coordinates) if amount.has(q)]
+            motions.append(JointMotion(transform.kind, tuple(exact(a) for a in transform.axis), amount,
+                                       driven[0] if driven else None))
+        child_location = (ZERO_VECTOR if joint.child_location is None
+                          else place(joint.child_location, joint.child, joint.name, "child_location"))
+        joints.append(TransformJoint(joint.name, joint.parent, joint.child,
+                                     place(joint.location, joint.parent, joint.name, "location"),
+                                     _body_fixed_xyz(joint.orientation), tuple(motions), child_location,
+                                     _body_fixed_xyz(joint.child_orientation)))
+    return tuple(joints)
+
+
+def single_joint_coordinates(joints: tuple[TransformJoint, ...]) -> bool:
+    """Whether every coordinate drives one joint only: the articulated-body algorithm needs it (a
+    coupler across joints makes one coordinate move two places of the tree; such trees take
+    ``M⁻¹ f`` from :func:`recursive_program`, which sums the joints' contributions)."""
+    owners: dict[int, str] = {}
+    for joint in joints:
+        for motion in joint.motions:
+            if motion.coordinate is not None and owners.setdefault(motion.coordinate, joint.name) != joint.name:
+                return False
+    return True
+
+
+@dataclass(frozen=True)
+class TransformPrograms:
+    """The programs of a tree with transform joints: M and f (``evaluation``), the gravity force
+    G(q) and velocity products C(q, u) (their ``forcing`` is ``−bias``), and the articulated-body
+    program (None when a coordinate drives several joints: :func:`single_joint_coordinates`)."""
+
+    evaluation: EvaluationProgram
+    gravity: EvaluationProgram
+    velocity_products: EvaluationProgram
+    articulated: ArticulatedProgram | None
+
+
+def transform_programs(joints: tuple[TransformJoint, ...], bodies: tuple[RigidBody, ...],
+                       loads: tuple[PointForce, ...], base: str, base_rotation: Matrix3, gravity: sympy.Expr,
+                       generalized_forces: tuple[sympy.Expr, ...], coordinates: tuple[sympy.Symbol, ...],
+                       speeds: tuple[sympy.Symbol, ...]) -> TransformPrograms:
+    """The recursive programs of a tree of transform joints (arguments as for :func:`program`)."""
+    zeros = (ZERO,) * len(coordinates)
+    tree = (joints, bodies, loads, base, base_rotation)
+    return TransformPrograms(
+        recursive_program(*tree, gravity, generalized_forces, coordinates, speeds),
+        recursive_program(joints, bodies, (), base, base_rotation, gravity, zeros, coordinates, zeros, "g"),
+        recursive_program(joints, bodies, (), base, base_rotation, ZERO, zeros, coordinates, speeds, "c"),
+        program(*tree, gravity, generalized_forces, coordinates, speeds) if single_joint_coordinates(joints)
+        else None)
+
+
+def spatial_transform_programs(derivation, gravity: sympy.Expr, generalized_forces: tuple[sympy.Expr, ...],
+                               force_inputs: tuple[sympy.Expr, ...]) -> TransformPrograms:
+    """The programs of a spatial derivation whose joints are not all plain rotations."""
+
+    def place(position, segment: str, owner: str, quantity: str) -> Vector:
+        frame = derivation.frames[segment]
+        return tuple(sympy.sympify(derivation.vector(position, segment, owner, quantity, frame).to_matrix(frame)))
+
+    joints = transform_joints(derivation.spec, derivation.coordinates, place)
+    return transform_programs(joints, *_spatial_bodies_loads_base(derivation, force_inputs), gravity,
+                              generalized_forces, derivation.coordinates, derivation.speeds)
+
+
+def planar_transform_programs(derivation, gravity: sympy.Expr, generalized_forces: tuple[sympy.Expr, ...],
+                              force_inputs: tuple[sympy.Expr, ...]) -> TransformPrograms:
+    """The programs of an in-plane derivation with transform joints
+    (:class:`nmsgen.symbolic.planar_transforms.PlanarTransformDerivation`): the same tree in 3-D
+    with z rotations and in-plane translations, a segment's inertia its Izz (the others do not act
+    in plane motion), point forces ``(fx, fy, 0)`` (inputs ``force_inputs``, two per force)."""
+    spec = derivation.spec
+
+    def place(position, segment: str, owner: str, quantity: str) -> Vector:
+        x, y = derivation.vector(position, segment, owner, quantity)
+        return (x, y, ZERO)
+
+    joints = transform_joints(spec, derivation.coordinates, place)
+    bodies = []
+    for joint in spec.joints:
+        segment = spec.segment(joint.child)
+        name = segment.name
+        mass = derivation.parameter(name, "mass", "m", segment.mass)
+        com = ((derivation.length(name) / 2, ZERO, ZERO) if segment.com is None
+               else place(segment.com, name, name, "com"))
+        inertia = ((ZERO, ZERO, ZERO), (ZERO, ZERO, ZERO), (ZERO, ZERO, derivation.inertia(name, mass)))
+        bodies.append(RigidBody(name, mass, com, inertia))
+    for particle in spec.point_masses:
+        if spec.segment(particle.segment).fixed:
+            continue
+        mass = derivation.parameter(particle.name, "mass", "m", particle.mass)
+        bodies.append(RigidBody(particle.segment, mass,
+                                place(particle.position, particle.segment, particle.name, "position"),
+                                ((ZERO,) * 3,) * 3))
+    points = {p.name: p for p in spec.points}
+    loads = []
+    for force, start in zip(spec.forces, range(0, len(force_inputs), 2)):
+        point = points[force.point]
+        loads.append(PointForce(point.segment, place(point.position, point.segment, point.name, "position"),
+                                (force_inputs[start], force_inputs[start + 1], ZERO)))
+    angle = exact_angle(spec.base.angle)
+    rotation = coordinate_rotation(UNIT_AXES["z"], sympy.cos(angle), sympy.sin(angle))
+    return transform_programs(joints, tuple(bodies), tuple(loads), spec.base.name, rotation, gravity,
+                              generalized_forces, derivation.coordinates, derivation.speeds)

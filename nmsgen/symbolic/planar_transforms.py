@@ -12,8 +12,10 @@ mass and angles (Kane & Levinson 1985, ch. 6):
 * ``f = τ + Σ_k [−m_k g J_kᵀ ŷ − m_k J_kᵀ (J̇_k u) − I_k w_kᵀ (ẇ_k u)] + Σ J_Pᵀ F_P``.
 
 Speeds are u = q̇ (rad/s or m/s); generalized forces are torques (N m) for rotations and forces
-(N) for translations. There is no recursive program (code generation emits M and f as they are,
-as for spatial models). Conventions: :mod:`nmsgen.conventions`.
+(N) for translations. These are the readable M and f; code generation emits the recursive
+programs of the same tree (:func:`nmsgen.symbolic.articulated.planar_transform_programs`: M and f
+by CRBA and RNEA, u̇ by the articulated-body algorithm, over transform joints).
+Conventions: :mod:`nmsgen.conventions`.
 """
 from __future__ import annotations
 
@@ -25,6 +27,7 @@ from ..conventions import FORCE_COMPONENTS
 from ..parameters import ModelSymbol, ParameterTable, subscripted
 from ..spec import Position, Spec
 from .angles import exact_angle
+from .articulated import planar_transform_programs
 from .coordinates import coordinate_values, exact, transform_amount, transforms_of
 from .forces import joint_torque_inputs, muscles_and_generalized_forces
 from .model import GeneralizedForces, PointKinematics, SymbolicModel
@@ -181,11 +184,15 @@ class PlanarTransformDerivation:
         muscles, muscle_forces, generalized, by_muscle, limits = muscles_and_generalized_forces(self, spec, torques)
         applied = sympy.Matrix(generalized) + input_forces - sympy.Matrix(n, 1, torques)
         forcing = gravity_force + velocity_products + applied
+        # What code generation emits: M and f by the recursive programs, u̇ by the articulated-body
+        # algorithm over the same tree of transform joints (nmsgen.symbolic.articulated).
+        programs = planar_transform_programs(self, gravity, tuple(generalized), tuple(force_inputs))
         return SymbolicModel(
             spec=spec, coordinates=self.q, speeds=self.u,
             inputs=torques + tuple(force_inputs) + tuple(s for m in muscles.values() for s in m.inputs),
             parameters=self.table.parameters(), mass_matrix=sympy.ImmutableMatrix(mass_matrix),
-            forcing=sympy.ImmutableMatrix(forcing), points=MappingProxyType(points), bodies=(), evaluation=None,
+            forcing=sympy.ImmutableMatrix(forcing), points=MappingProxyType(points), bodies=(),
+            evaluation=programs.evaluation, articulated=programs.articulated,
             kinetic_energy=kinetic, potential_energy=potential,
             muscles=MappingProxyType(muscles), muscle_forces=MappingProxyType(muscle_forces),
             muscle_states=tuple(s for m in muscles.values() for s in m.states),

@@ -11,8 +11,9 @@ muscles' r F) are added to Kane's forcing directly; gravity and point forces (in
 from ``KanesMethod`` (derived when first read) and the evaluation programs code generation emits
 from :mod:`nmsgen.symbolic.articulated`: M and f by the spatial CRBA and RNEA, u̇ by the
 articulated-body algorithm. Trees with transform joints (sliders, custom joints, frame offsets,
-locked or coupled coordinates) have no recursive program yet: their M and f are KanesMethod's,
-emitted as they are.
+locked or coupled coordinates) take the same programs over their transform joints
+(:class:`nmsgen.symbolic.articulated.TransformJoint`); a coupler whose coordinate drives two
+joints leaves them without the articulated-body program (u̇ by ``M⁻¹ f``).
 """
 from __future__ import annotations
 
@@ -28,7 +29,7 @@ from ..errors import ModelError
 from ..parameters import ModelSymbol, ParameterTable, subscripted
 from ..spec import Joint, Position, Spec, Transform
 from .angles import exact_angle
-from .articulated import spatial_program, spatial_recursive_programs
+from .articulated import spatial_program, spatial_recursive_programs, spatial_transform_programs
 from .coordinates import coordinate_values, exact, transform_amount, transforms_of
 from .forces import joint_torque_inputs, muscles_and_generalized_forces
 from .model import Deferred, GeneralizedForces, PointKinematics, SymbolicModel
@@ -275,16 +276,14 @@ class SpatialDerivation:
             articulated = spatial_program(self, gravity, tuple(generalized), tuple(force_inputs))
         else:
             # Transform joints (sliders, custom joints, frame offsets, locked or coupled coordinates):
-            # M and f from KanesMethod, emitted as they are. Kane's forcing is linear in the loads: G
-            # is it at zero speeds without point forces, C without gravity and point forces.
-            evaluation, articulated = None, None
-            mass_matrix, kane_forcing = kane()
-            forcing = sympy.ImmutableMatrix(kane_forcing + sympy.Matrix(generalized))
-            unloaded = {component: sympy.S.Zero for component in force_inputs}
-            still = {u: sympy.S.Zero for u in self.u}
-            by_source = {"gravity": sympy.ImmutableMatrix(kane_forcing.xreplace({**unloaded, **still})),
-                         "velocity_products": sympy.ImmutableMatrix(
-                             kane_forcing.xreplace({**unloaded, gravity: sympy.S.Zero}))}
+            # the same programs over the tree of transform joints; the ABA unless a coupler makes
+            # one coordinate drive two joints (then M⁻¹ f of the recursive M and f).
+            programs = spatial_transform_programs(self, gravity, tuple(generalized), tuple(force_inputs))
+            evaluation, articulated = programs.evaluation, programs.articulated
+            mass_matrix = Deferred(lambda: kane()[0])
+            forcing = Deferred(lambda: sympy.ImmutableMatrix(kane()[1] + sympy.Matrix(generalized)))
+            by_source = {"gravity": programs.gravity.forcing, "velocity_products": programs.velocity_products.forcing,
+                         "assignments": programs.gravity.assignments + programs.velocity_products.assignments}
         forces_by_source = GeneralizedForces(muscles=by_muscle, joint_limits=limits,
                                              inputs=sympy.ImmutableMatrix(input_forces), **by_source)
         return SymbolicModel(
