@@ -411,7 +411,7 @@ def program(joints: tuple[Joint, ...], bodies: tuple[RigidBody, ...], loads: tup
 
 def _local_frames(build: _Builder, joints, bodies, loads, base: str, base_rotation: Matrix3, gravity: sympy.Expr,
                   coordinates, speeds) -> tuple[tuple["_Frame", ...], tuple[Vector, Vector]]:
-    """The frames of ``joints`` (:class:`Joint`\ s or :class:`TransformJoint`\ s) in their own
+    """The frames of ``joints`` (:class:`Joint` or :class:`TransformJoint` records) in their own
     coordinates, and the base's upward acceleration."""
     if joints and isinstance(joints[0], TransformJoint):
         skeleton = [f for joint in joints for f in _transform_joint_frames(build, joint, coordinates, speeds)]

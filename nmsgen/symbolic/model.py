@@ -22,6 +22,7 @@ from ..muscle import assembly
 from ..parameters import ModelSymbol, Parameter
 from ..spec import Spec
 from .articulated import ArticulatedProgram
+from .double_evaluation import DoubleEvaluation
 from .kane import Body
 from .recursive import EvaluationProgram
 
@@ -204,42 +205,27 @@ def _initial_values(model: SymbolicModel) -> dict[sympy.Symbol, sympy.Expr]:
     return values
 
 
-def _number(expression: sympy.Expr, values: dict) -> float:
-    try:
-        return float(expression.xreplace(values).evalf())
-    except (TypeError, ValueError, OverflowError):  # a complex number or an unevaluated function
-        return math.nan
-
-
-def _finite_in_double(expression: sympy.Expr, values: dict) -> bool:
-    """Whether ``expression`` and every exponential or non-integer power in it is finite in
-    double precision at ``values`` (SymPy's own numbers do not overflow, the generated code's do)."""
-    expression = sympy.sympify(expression)
-    parts = [a for a in expression.atoms(sympy.exp, sympy.Pow) if not (a.is_Pow and a.exp.is_Integer)]
-    return all(math.isfinite(_number(part, values)) for part in [expression] + parts)
-
-
 def check_initial_state(model: SymbolicModel) -> None:
     """Evaluate the muscle forces, M, f and the muscle-state rates at the initial state (in double
     precision, as the generated code will); raise a :class:`nmsgen.errors.SpecError` naming the likely field
     when one is not finite or M is singular."""
     spec = model.spec
-    values = _initial_values(model)
+    evaluation = DoubleEvaluation(_initial_values(model))
     for index, (symbol, expression) in enumerate(model.muscle_forces.items()):
-        if not _finite_in_double(expression, values):
+        if not evaluation.finite(expression):
             raise SpecError(spec.file, f"muscles[{index}] ({spec.muscles[index].name})",
                             "the muscle force is not finite at the initial state (it overflows in double precision); "
                             "check its lengths and overrides")
-        values[symbol] = sympy.Float(_number(expression, values))
+        evaluation.set(symbol, evaluation.value(expression))
     n = len(model.coordinates)
     # The recursive program where there is one: the same M and f, without deriving Kane's forms.
     program = model.evaluation
     mass_matrix, forcing_vector = (program.mass_matrix, program.forcing) if program else (model.mass_matrix,
                                                                                            model.forcing)
     for symbol, expression in program.assignments if program else ():
-        values[symbol] = sympy.Float(_number(expression, values))
-    mass = np.array([[_number(mass_matrix[i, j], values) for j in range(n)] for i in range(n)])
-    forcing = np.array([_number(forcing_vector[i], values) if _finite_in_double(forcing_vector[i], values)
+        evaluation.set(symbol, evaluation.value(expression))
+    mass = np.array([[evaluation.value(mass_matrix[i, j]) for j in range(n)] for i in range(n)])
+    forcing = np.array([evaluation.value(forcing_vector[i]) if evaluation.finite(forcing_vector[i])
                         else math.nan for i in range(n)])
     if not np.isfinite(mass).all():
         raise SpecError(spec.file, "segments", "the mass matrix is not finite at the initial state; "
@@ -256,6 +242,6 @@ def check_initial_state(model: SymbolicModel) -> None:
             raise SpecError(spec.file, "joints", f"the acceleration of coordinate '{name}' is not finite at the "
                                                  "initial state; check gravity, joint limits and the muscles crossing it")
     for symbol, rate in zip(model.muscle_states, model.muscle_state_rates):
-        if not _finite_in_double(rate, values):
+        if not evaluation.finite(rate):
             raise SpecError(spec.file, "muscles", f"the rate of muscle state '{symbol.name}' is not finite at the "
                                                   "initial state; check that muscle's parameters and overrides")

@@ -139,3 +139,38 @@ def spatial_frames() -> str:
     return (HEAD.format(name="spatial_frames") + segment("arm", **ARM) + segment("sleeve", **CART) + arm
             + joint("extend", "arm", "sleeve", (0.3, 0.0, 0.0), type="slider", axis=list(SLIDE_AXIS),
                     initial_value=0.1))
+
+
+#: The coordinate functions a custom knee may use, by name (issue 10's list).
+KNEE_FUNCTIONS = {
+    "natural_cubic_spline": {"type": "natural_cubic_spline", "x": KNEE_ANGLES, "y": KNEE_TX},
+    "simm_spline": {"type": "simm_spline", "x": KNEE_ANGLES, "y": KNEE_TX},
+    "linear": {"type": "linear", "slope": 0.03, "intercept": -0.01},
+    "polynomial": {"type": "polynomial", "coefficients": [0.002, -0.01, 0.004, 0.001]},
+    "multiplier": {"type": "multiplier", "scale": 1.5,
+                   "function": {"type": "simm_spline", "x": KNEE_ANGLES, "y": KNEE_TY}},
+}
+
+
+def function_knee(function: str, spatial: bool = False) -> str:
+    """A two-segment leg on a slider (a hip that moves along x), its knee a custom joint turned by
+    0.8 × the knee angle (a linear function, slope ≠ 1) and translated along x and y by
+    ``KNEE_FUNCTIONS[function]`` and a spline of the angle; a locked ankle carries a foot.
+    ``spatial`` adds a roll of the knee about x by a polynomial of the angle."""
+    rotations = [{"kind": "rotation", "axis": [0, 0, 1], "coordinate": "knee_angle",
+                  "function": {"type": "linear", "slope": 0.8, "intercept": 0.0}}]
+    if spatial:
+        rotations.append({"kind": "rotation", "axis": [1, 0, 0], "coordinate": "knee_angle",
+                          "function": {"type": "polynomial", "coefficients": [0.1, 0.05, 0.0]}})
+    knee = joint("knee", "thigh", "shank", (0.0, -0.05, 0.0), type="custom", coordinates=["knee_angle"],
+                 initial_value=-0.6,
+                 transforms=[{"kind": "translation", "axis": [1, 0, 0], "coordinate": "knee_angle",
+                              "function": KNEE_FUNCTIONS[function]},
+                             {"kind": "translation", "axis": [0, 1, 0], "coordinate": "knee_angle",
+                              "function": {"type": "natural_cubic_spline", "x": KNEE_ANGLES, "y": KNEE_TY}}]
+                 + rotations)
+    return (HEAD.format(name=f"{function}_knee" + ("_spatial" if spatial else "")) + segment("cart", **CART)
+            + segment("thigh", **THIGH) + segment("shank", **SHANK) + segment("foot", **POLE)
+            + joint("track", "ground", "cart", (0.0, 0.0, 0.0), type="slider", axis="x", initial_value=0.1)
+            + joint("hip", "cart", "thigh", HIP, initial_angle=0.3) + knee
+            + joint("ankle", "shank", "foot", (0.0, -0.4, 0.0), initial_angle=0.2, locked=True))
