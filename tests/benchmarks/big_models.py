@@ -10,6 +10,11 @@
 * Spec → CasADi functions of planar chains (the ``auto`` form) and of the spatial 6-link chain.
 * A 10-coordinate, 18-muscle planar model from spec to compiled C, one forward-dynamics
   evaluation in C (inside a C loop) against MuJoCo's mj_forward on the same skeleton (Python loop).
+* The imported published gait model gait10dof18musc (tests/osim/data; 10 coordinates, 18 De Groote
+  muscles with conditional and moving path points, custom knees whose translations are splines of
+  the angle, a planar pelvis): spec → compiled C, stage by stage (derive, generate, C), its
+  forward-dynamics instructions in both forms and one evaluation in C. No MuJoCo column: export-mjcf
+  refuses its knees (MJCF has no joint whose translation is a spline of a hinge angle).
 * The state Jacobian ∂ẋ/∂x: size (non-zeros, instructions), build and evaluation time, forward
   and reverse mode.
 """
@@ -182,6 +187,9 @@ def section_big_models(quick: bool, directory: str) -> dict:
                                "instructions": count, "c_ns": per_call * 1e9,
                                "mujoco_forward_ns": mujoco_time * 1e9}
 
+    if not quick:
+        results["gait10dof18musc"] = section_gait_model(directory)
+
     print("\nState Jacobian d(xdot)/dx of the same model (SX, CasADi's choice / forward / reverse mode):")
     f = python_model.functions["forward_dynamics"]
     x, r = ca.SX.sym("x", n_x), ca.SX.sym("r", n_r)
@@ -203,3 +211,45 @@ def section_big_models(quick: bool, directory: str) -> dict:
                          "build_s": built, "eval_s": evaluation})
     results["state_jacobian"] = jac_rows
     return results
+
+
+GAIT_MODEL = ROOT / "tests" / "osim" / "data" / "gait10dof18musc.osim"
+
+
+def section_gait_model(directory: str) -> dict:
+    """The imported gait10dof18musc from spec to compiled C (CPU seconds of each stage, this process
+    and the C compiler), and one forward-dynamics evaluation in C."""
+    import resource
+
+    from nmsgen.codegen import generate_module
+    from nmsgen.compiled import CompiledModel
+    from nmsgen.osim import import_osim
+
+    print("\nImported gait10dof18musc (10 coordinates, 18 De Groote muscles), spec -> compiled C:")
+    text = import_osim(GAIT_MODEL, warn=False).text
+    clock = time.process_time
+    start_wall, start = time.perf_counter(), clock()
+    spec = nmsgen.parse_spec(text, "gait10dof18musc.toml")
+    model = nmsgen.derive(spec)
+    derived = clock()
+    source = generate_module(model)
+    generated = clock()
+    compiled = CompiledModel.from_source(source)
+    children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime
+    compile_c(compiled, directory)
+    compiler = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime - children
+    total = clock() - start + compiler
+    wall = time.perf_counter() - start_wall
+    count = compiled.functions["forward_dynamics"].n_instructions()
+    solved = nmsgen.compile_model(model, forward_dynamics="mass_matrix").functions["forward_dynamics"].n_instructions()
+    n_x, n_r = len(compiled.initial_state), len(compiled.inputs)
+    per_call = c_loop_time(compiled.functions["forward_dynamics"], n_x, n_r, np.array(compiled.initial_state),
+                           directory, "gait_dynamics")
+    print(f"  CPU: derive {derived - start:.1f} s, generate {generated - derived:.1f} s, C compiler {compiler:.1f} s; "
+          f"total {total:.1f} s (wall {wall:.1f} s); forward dynamics {count} instructions "
+          f"(form {'aba' if model.articulated is not None else 'mass_matrix'}; M^-1 f: {solved}); "
+          f"one evaluation in C: {per_call * 1e9:.0f} ns")
+    print("  (MuJoCo: export-mjcf refuses the spline knees, so there is no mj_forward of this skeleton)")
+    return {"derive_s": derived - start, "generate_s": generated - derived, "c_compiler_s": compiler,
+            "spec_to_c_cpu_s": total, "spec_to_c_wall_s": wall, "instructions": count,
+            "instructions_mass_matrix": solved, "c_ns": per_call * 1e9}

@@ -43,21 +43,35 @@ CASES = {
     **{f"{f}_knee_3d": (specs.function_knee(f, spatial=True), ("spatial",)) for f in specs.KNEE_FUNCTIONS},
 }
 PAIRS = [(name, kind) for name, (_, kinds) in CASES.items() for kind in kinds]
+#: The default suite's share: every case through the planar derivation (whose Kane terms are
+#: quick), two through the spatial one; the others' KanesMethod takes minutes (make crosscheck).
+FAST = {(name, "planar") for name, _ in PAIRS} | {("spatial_frames", "spatial"), ("polynomial_knee_3d", "spatial")}
+
+
+@functools.cache
+def symbolic(name: str, kind: str) -> nmsgen.SymbolicModel:
+    model = DERIVATIONS[kind](nmsgen.parse_spec(CASES[name][0], f"{name}.toml"))
+    check_initial_state(model)
+    return model
+
+
+@functools.cache
+def compiled(name: str, kind: str, form: str):
+    return nmsgen.compile_model(symbolic(name, kind), forward_dynamics=form)
 
 
 @functools.cache
 def models(name: str, kind: str):
     """(symbolic model, compiled ABA or None, compiled M⁻¹ f, Kane's M and f as numpy functions)."""
-    model = DERIVATIONS[kind](nmsgen.parse_spec(CASES[name][0], f"{name}.toml"))
-    check_initial_state(model)
-    aba = nmsgen.compile_model(model, forward_dynamics="aba") if model.articulated is not None else None
-    solved = nmsgen.compile_model(model, forward_dynamics="mass_matrix")
+    model = symbolic(name, kind)
+    aba = compiled(name, kind, "aba") if model.articulated is not None else None
     arguments = [*model.coordinates, *model.speeds, *model.inputs, *(p.symbol for p in model.parameters)]
     kane = (sympy.lambdify(arguments, model.mass_matrix, "numpy"), sympy.lambdify(arguments, model.forcing, "numpy"))
-    return model, aba, solved, kane
+    return model, aba, compiled(name, kind, "mass_matrix"), kane
 
 
-@pytest.mark.parametrize("name,kind", PAIRS)
+@pytest.mark.parametrize("name,kind", [pair if pair in FAST else pytest.param(*pair, marks=pytest.mark.crosscheck)
+                                       for pair in PAIRS])
 @settings(max_examples=6, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
 def test_recursive_programs_equal_kanes_accelerations(name, kind, seed):
@@ -78,14 +92,14 @@ def test_recursive_programs_equal_kanes_accelerations(name, kind, seed):
 
 
 def test_only_a_coupler_across_joints_leaves_the_tree_without_the_articulated_body_program():
-    with_program = [name for name, kind in PAIRS if models(name, kind)[0].articulated is not None]
+    with_program = [name for name, kind in PAIRS if symbolic(name, kind).articulated is not None]
     assert sorted({name for name, _ in PAIRS} - set(with_program)) == ["coupled_chain"]
-    assert nmsgen.codegen.forward_dynamics_form(models("coupled_chain", "spatial")[0], "aba") == "mass_matrix"
+    assert nmsgen.codegen.forward_dynamics_form(symbolic("coupled_chain", "spatial"), "aba") == "mass_matrix"
 
 
 @pytest.mark.parametrize("name", ["multiplier_knee_3d", "planar_base"])
 def test_the_articulated_body_dynamics_conserve_energy(name):
-    _, aba, _, _ = models(name, "spatial")
+    aba = compiled(name, "spatial", "aba")
     n = aba.n_coordinates
     x0 = np.array(aba.initial_state, dtype=float)
     x0[n:] = np.linspace(2.0, -2.0, n)
