@@ -43,9 +43,11 @@ CASES = {
     **{f"{f}_knee_3d": (specs.function_knee(f, spatial=True), ("spatial",)) for f in specs.KNEE_FUNCTIONS},
 }
 PAIRS = [(name, kind) for name, (_, kinds) in CASES.items() for kind in kinds]
-#: The default suite's share: every case through the planar derivation (whose Kane terms are
-#: quick), two through the spatial one; the others' KanesMethod takes minutes (make crosscheck).
-FAST = {(name, "planar") for name, _ in PAIRS} | {("spatial_frames", "spatial"), ("polynomial_knee_3d", "spatial")}
+#: The default suite's share (every joint kind and function at least once: the multiplier knee's
+#: is a SimmSpline, every knee turns by a linear function, the 3-D knee rolls by a polynomial);
+#: the rest, mostly SymPy's KanesMethod, under make crosscheck.
+FAST = ({(name, "planar") for name, _ in PAIRS if not name.endswith("_knee") or name == "multiplier_knee"}
+        | {("spatial_frames", "spatial"), ("polynomial_knee_3d", "spatial")})
 
 
 @functools.cache
@@ -92,8 +94,8 @@ def test_recursive_programs_equal_kanes_accelerations(name, kind, seed):
 
 
 def test_only_a_coupler_across_joints_leaves_the_tree_without_the_articulated_body_program():
-    with_program = [name for name, kind in PAIRS if symbolic(name, kind).articulated is not None]
-    assert sorted({name for name, _ in PAIRS} - set(with_program)) == ["coupled_chain"]
+    with_program = [name for name, kind in sorted(FAST) if symbolic(name, kind).articulated is not None]
+    assert sorted({name for name, _ in FAST} - set(with_program)) == ["coupled_chain"]
     assert nmsgen.codegen.forward_dynamics_form(symbolic("coupled_chain", "spatial"), "aba") == "mass_matrix"
 
 
