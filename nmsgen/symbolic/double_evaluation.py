@@ -100,7 +100,10 @@ class DoubleEvaluation:
 
     def _combine(self, node: sympy.Basic, arguments: list[float]) -> float:
         if node.is_Number or node.is_NumberSymbol:
-            return float(node)
+            try:
+                return float(node)
+            except TypeError:  # complex infinity
+                return math.nan
         if node is sympy.true:
             return 1.0
         if node is sympy.false:
