@@ -29,7 +29,7 @@ def test_values_equal_math(expression, expected):
 
 def test_an_overflowing_exponential_or_power_is_not_finite():
     evaluation = DoubleEvaluation({x: 800.0, y: 2.0})
-    assert not evaluation.finite(1 / sympy.exp(x))          # 0 in double, but exp(800) overflowed
+    assert not evaluation.finite(1 / (1 + sympy.exp(x)))    # 0 in double, but exp(800) overflowed
     assert not evaluation.finite(sympy.Piecewise((sympy.exp(x), y < 0), (y, True)))  # an untaken branch too
     assert not evaluation.finite(sympy.sqrt(-y))              # complex
     assert not evaluation.finite(y ** (2 * x))                # 2^1600
