@@ -217,8 +217,8 @@ GAIT_MODEL = ROOT / "tests" / "osim" / "data" / "gait10dof18musc.osim"
 
 
 def section_gait_model(directory: str) -> dict:
-    """The imported gait10dof18musc from spec to compiled C (CPU seconds of each stage, this process
-    and the C compiler), and one forward-dynamics evaluation in C."""
+    """The imported gait10dof18musc from spec to compiled C, parameters folded (CPU seconds of each
+    stage, this process and the C compiler), and one forward-dynamics evaluation in C."""
     import resource
 
     from nmsgen.codegen import generate_module
@@ -234,14 +234,15 @@ def section_gait_model(directory: str) -> dict:
     derived = clock()
     source = generate_module(model)
     generated = clock()
-    compiled = CompiledModel.from_source(source)
+    compiled = CompiledModel.from_source(source, fold_parameters=True)
     children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime
     compile_c(compiled, directory)
     compiler = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime - children
     total = clock() - start + compiler
     wall = time.perf_counter() - start_wall
     count = compiled.functions["forward_dynamics"].n_instructions()
-    solved = nmsgen.compile_model(model, forward_dynamics="mass_matrix").functions["forward_dynamics"].n_instructions()
+    solved = nmsgen.compile_model(model, fold_parameters=True, forward_dynamics="mass_matrix").functions[
+        "forward_dynamics"].n_instructions()
     n_x, n_r = len(compiled.initial_state), len(compiled.inputs)
     per_call = c_loop_time(compiled.functions["forward_dynamics"], n_x, n_r, np.array(compiled.initial_state),
                            directory, "gait_dynamics")
