@@ -476,68 +476,59 @@ def expressions(q, u, z, r, p):
     )
     x171 = x168*p[132] + p[129]*p[130]*ca.log(1 + ca.exp((-p[131] + x155/p[128])/p[130]))
     x172 = ca.fmax(0, x171 + (x156 + x158*x170)*p[161])*p[126]
-    x173 = (1/4)*p[3]**2
-    x174 = x173*p[2]
-    x175 = x174 + p[5]
-    x176 = x174 + p[6]
-    x177 = (1/2)*p[2]
-    x178 = x177*p[3]
-    x179 = -x178
+    x173 = (1/4)*p[3]**2*p[2]
+    x174 = x173 + p[5]
+    x175 = x173 + p[6]
+    x176 = (1/2)*p[3]
+    x177 = x176*p[2]
+    x178 = -x177
     s2 = x10
     s13 = s2*u[0]
     s4 = x11
     s5 = x9
     s19 = s13*s5 + s4*u[1]
     s20 = s13*s4 - s5*u[1]
-    x180 = s19*s20
+    x179 = s19*s20
     s3 = x7
     s12 = -s3*u[0]
     s18 = s12 + u[2]
-    x181 = s18*s20
-    x182 = s18*s19
-    x183 = -s3*p[4]
-    g3 = x7
-    x184 = -g3*p[4]
+    x180 = s18*s20
+    x181 = s18*s19
+    x182 = -s3*p[4]
     c2 = x10
     c11 = c2*u[0]
     c4 = x11
     c5 = x9
     c15 = c11*c5 + c4*u[1]
     c16 = c11*c4 - c5*u[1]
-    x185 = c15*c16
+    x183 = c15*c16
     c3 = x7
     c10 = -c3*u[0]
     c14 = c10 + u[2]
-    x186 = c14*c16
-    x187 = c14*c15
-    x188 = -c3*p[4]
+    x184 = c14*c16
+    x185 = c14*c15
     muscle_force_3 = x172
-    x189 = x164*muscle_force_3
+    x186 = x164*muscle_force_3
     muscle_force_2 = x141
-    x190 = x128*muscle_force_2
+    x187 = x128*muscle_force_2
     muscle_force_1 = x100
-    x191 = x87*muscle_force_1
+    x188 = x87*muscle_force_1
     muscle_force_0 = x64
-    x192 = x46*muscle_force_0
-    x193 = x166*muscle_force_3
-    x194 = x134*muscle_force_2
-    x195 = x93*muscle_force_1
-    x196 = x54*muscle_force_0
-    x197 = x160*muscle_force_3
-    x198 = x135*muscle_force_2
-    x199 = x94*muscle_force_1
-    x200 = x58*muscle_force_0
-    x201 = (-x7*u[0] + u[2])*p[4]
-    x202 = x11*u[1] + x56*u[0]
-    x203 = x202*p[5]
-    x204 = -x9*u[1] + x10*x11*u[0]
-    x205 = x204*p[6]
+    x189 = x46*muscle_force_0
+    x190 = x166*muscle_force_3
+    x191 = x134*muscle_force_2
+    x192 = x93*muscle_force_1
+    x193 = x54*muscle_force_0
+    x194 = x160*muscle_force_3
+    x195 = x135*muscle_force_2
+    x196 = x94*muscle_force_1
+    x197 = x58*muscle_force_0
     s0 = x17
     s1 = x14
-    s6 = x175
-    s7 = x176
-    s8 = x179
-    s9 = x178
+    s6 = x174
+    s7 = x175
+    s8 = x178
+    s9 = x177
     s10 = -s0*p[1]
     s11 = s1*p[1]
     s14 = -s13*u[1]
@@ -547,9 +538,9 @@ def expressions(q, u, z, r, p):
     s22 = s15*s4 - s19*u[2]
     s23 = s11*s4 + s17*s5
     s24 = s17*s4 - s11*s5
-    s25 = x180*s7 + s14*p[4] - x180*s6
-    s26 = x181*p[4] + s21*s6 + s24*s8 - x181*s7
-    s27 = x182*s6 + s22*s7 + s23*s9 - x182*p[4]
+    s25 = x179*s7 + s14*p[4] - x179*s6
+    s26 = x180*p[4] + s21*s6 + s24*s8 - x180*s7
+    s27 = x181*s6 + s22*s7 + s23*s9 - x181*p[4]
     s31 = s4*s6
     s32 = s5*s6
     s33 = -s5*s7
@@ -559,21 +550,20 @@ def expressions(q, u, z, r, p):
     s37 = s32*s5 + s34*s4
     s53 = s26*s4 - s27*s5
     s54 = s26*s5 + s27*s4
-    s58 = x183
+    s58 = x182
     s62 = s2*s37
     s66 = s2*s62 - s3*s58
     s88 = s2*s54 - s25*s3
     s92 = s2*s36
-    s96 = x183
+    s96 = x182
     g0 = x17
     g1 = x14
     g2 = x10
+    g3 = x7
     g4 = x11
     g5 = x9
-    g6 = x175
-    g7 = x176
-    g8 = x179
-    g9 = x178
+    g8 = x178
+    g9 = x177
     g10 = -g0*p[1]
     g11 = g1*p[1]
     g13 = g10*g3
@@ -581,53 +571,60 @@ def expressions(q, u, z, r, p):
     g15 = g13*g4 - g11*g5
     g16 = g15*g8
     g17 = g14*g9
-    g21 = g4*g6
-    g22 = g5*g6
-    g23 = -g5*g7
-    g24 = g4*g7
-    g25 = g21*g4 - g23*g5
-    g26 = g22*g4 - g24*g5
-    g27 = g22*g5 + g24*g4
     g43 = g16*g4 - g17*g5
     g44 = g16*g5 + g17*g4
-    g48 = x184
-    g52 = g2*g27
-    g56 = g2*g52 - g3*g48
     g78 = g2*g44
-    g82 = g2*g26
-    g86 = x184
-    c6 = x175
-    c7 = x176
+    c6 = x174
+    c7 = x175
     c12 = -c11*u[1]
     c13 = c10*u[1]
     c17 = c13*c5 + c16*u[2]
     c18 = c13*c4 - c15*u[2]
-    c19 = x185*c7 + c12*p[4] - x185*c6
-    c20 = x186*p[4] + c17*c6 - x186*c7
-    c21 = x187*c6 + c18*c7 - x187*p[4]
-    c25 = c4*c6
-    c26 = c5*c6
-    c27 = -c5*c7
-    c28 = c4*c7
-    c29 = c25*c4 - c27*c5
-    c30 = c26*c4 - c28*c5
-    c31 = c26*c5 + c28*c4
+    c19 = x183*c7 + c12*p[4] - x183*c6
+    c20 = x184*p[4] + c17*c6 - x184*c7
+    c21 = x185*c6 + c18*c7 - x185*p[4]
     c47 = c20*c4 - c21*c5
     c48 = c20*c5 + c21*c4
-    c52 = x188
-    c56 = c2*c31
-    c60 = c2*c56 - c3*c52
     c82 = c2*c48 - c19*c3
-    c86 = c2*c30
-    c90 = x188
+    n0 = x17
+    n1 = x14
+    n2 = x10
+    n3 = x7
+    n4 = n1*n2
+    n5 = n1*n3
+    n6 = -n0*n2
+    n7 = -n0*n3
+    n8 = n0*u[1]
+    n9 = n1*u[1]
+    n10 = x11
+    n11 = x9
+    n12 = n0*n10 + n11*n5
+    n13 = n10*n5 - n0*n11
+    n14 = n1*n10 + n11*n7
+    n15 = n10*n7 - n1*n11
+    n16 = n11*n2
+    n17 = n10*n2
+    n18 = n8 + n4*u[2]
+    n19 = n9 + n6*u[2]
+    n20 = -n3*u[2] + u[0]
+    n21 = x176*n4
+    n22 = x176*n6
+    n23 = -x176*n3
+    n24 = n22 - p[0]
+    n25 = n19*n23 - n20*n22
+    n26 = n20*n21 - n18*n23
+    n27 = n18*n22 - n19*n21
+    n28 = n18*n4 + n19*n6 - n20*n3
+    n29 = n12*n18 + n14*n19 + n16*n20
+    n30 = n13*n18 + n15*n19 + n17*n20
+    n31 = (1/2)*n28**2*p[4] + (1/2)*n29**2*p[5] + (1/2)*n30**2*p[6] + (1/2)*(n25**2 + n26**2 + n27**2)*p[2]
     return {
         "mass_matrix": [[s66, s92, s96], [s92, s35, 0], [s96, 0, p[4]]],
-        "forcing": [-x189 - x190 - x191 - x192 - s88 + r[0], -x193 - x194 - x195 - x196 - s53 + r[1], -x197 -
-            x198 - x199 - x200 - s25 + r[2]],
+        "forcing": [-x186 - x187 - x188 - x189 - s88 + r[0], -x190 - x191 - x192 - x193 - s53 + r[1], -x194 -
+            x195 - x196 - x197 - s25 + r[2]],
         "points": [],
-        "kinetic_energy": x177*(x173*x202**2 + x173*x204**2) + (1/2)*x201*u[2] + (1/2)*(x11*x203 -
-            x205*x9)*u[1] + (1/2)*(x203*x56 + x205*x55 - x201*x7)*u[0],
-        "potential_energy": (-p[0] - 1/2*x10*x17*p[3])*p[2]*p[1],
+        "kinetic_energy": n31,
+        "potential_energy": n24*p[2]*p[1],
         "state_rates": [],
         "muscles": {'peroneus_brevis': {'activation': p[47], 'force_length': x42, 'force_velocity': x62,
             'passive_stretch': x63*p[7], 'thick_filament_compression': x38*p[47]*p[7], 'contractile_force':
@@ -652,8 +649,8 @@ def expressions(q, u, z, r, p):
             'moment_arm.inversion': -x160, 'torque.inversion': -x160*x172}},
         "equilibrium": [],
         "forces_by_source": {'gravity': [-g78, -g43, 0], 'velocity_products': [-c82, -c47, -c19],
-            'joint_limits': [0, 0, 0], 'inputs': [r[0], r[1], r[2]], 'muscles': [[-x192, -x196, -x200],
-            [-x191, -x195, -x199], [-x190, -x194, -x198], [-x189, -x193, -x197]]},
+            'joint_limits': [0, 0, 0], 'inputs': [r[0], r[1], r[2]], 'muscles': [[-x189, -x193, -x197],
+            [-x188, -x192, -x196], [-x187, -x191, -x195], [-x186, -x190, -x194]]},
     }
 
 

@@ -211,8 +211,9 @@ def generate_module(model: SymbolicModel, forward_dynamics: str = "auto") -> str
     point_program = model.point_program
     points_out = point_program.points if point_program is not None else model.points
     point_assignments = point_program.assignments if point_program is not None else ()
-    definitions_in = (muscle_definitions + list(assignments) + list(sources.assignments) + list(articulated)
-                      + list(point_assignments))
+    # Each intermediate once (the forces by source may use some of the point program's).
+    definitions_in = list(dict(muscle_definitions + list(assignments) + list(sources.assignments) + list(articulated)
+                               + list(point_assignments)).items())
     outputs: list[sympy.Expr] = [expression for _, expression in definitions_in]
     outputs += [mass_matrix_out[i, j] for i, j in upper]
     outputs += list(forcing_out)

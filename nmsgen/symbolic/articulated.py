@@ -638,9 +638,8 @@ def spatial_tree(derivation, force_inputs: tuple[sympy.Expr, ...]):
         mass = derivation.parameter(segment.name, "mass", "m", segment.mass)
         com = (derivation.length(segment.name) / 2 * frame.x if segment.com is None
                else derivation.vector(segment.com, segment.name, segment.name, "com", frame))
-        inertia = derivation.inertia(segment, frame, mass).to_matrix(frame)
         bodies.append(RigidBody(segment.name, mass, in_frame(com, segment.name),
-                                tuple(tuple(inertia[i, j] for j in range(3)) for i in range(3))))
+                                derivation.inertia_matrix(segment, mass)))
     no_inertia = ((ZERO,) * 3,) * 3
     for particle in spec.point_masses:
         if spec.segment(particle.segment).fixed:

@@ -58,6 +58,19 @@ class _DeferredField:
         instance.__dict__[self.slot] = value
 
 
+def needed_assignments(assignments: tuple[tuple[sympy.Symbol, sympy.Expr], ...],
+                       expressions) -> tuple[tuple[sympy.Symbol, sympy.Expr], ...]:
+    """The ``assignments`` (``(symbol, expression)`` in evaluation order) that ``expressions``
+    use, directly or through other assignments, in evaluation order."""
+    needed = set().union(*(sympy.sympify(e).free_symbols for e in expressions))
+    kept = []
+    for symbol, expression in reversed(assignments):
+        if symbol in needed:
+            kept.append((symbol, expression))
+            needed |= expression.free_symbols
+    return tuple(reversed(kept))
+
+
 @dataclass(frozen=True)
 class PointKinematics:
     """A named point's world position (m), velocity (m/s) and Jacobian ∂position/∂q (m/rad)."""
@@ -78,6 +91,7 @@ class PointProgram:
     points: Mapping[str, PointKinematics]
     kinetic_energy: sympy.Expr    # J
     potential_energy: sympy.Expr  # J, zero at y = 0
+
 
 
 @dataclass(frozen=True)

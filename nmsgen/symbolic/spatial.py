@@ -28,10 +28,11 @@ from ..errors import ModelError
 from ..parameters import ModelSymbol, ParameterTable, subscripted
 from ..spec import Joint, Position, Spec, Transform
 from .angles import exact_angle
-from .articulated import spatial_program, spatial_recursive_programs
+from .articulated import RigidBody, spatial_program, spatial_recursive_programs, spatial_tree
 from .coordinates import coordinate_values, exact, transform_amount, transforms_of
 from .forces import joint_torque_inputs, muscles_and_generalized_forces
-from .model import Deferred, GeneralizedForces, PointKinematics, SymbolicModel
+from .model import Deferred, GeneralizedForces, PointKinematics, SymbolicModel, needed_assignments
+from .point_program import spatial_point_program
 
 SPATIAL_FORCE_COMPONENTS = FORCE_COMPONENTS + ("z",)
 
@@ -173,111 +174,165 @@ class SpatialDerivation:
     def length(self, segment: str) -> sympy.Symbol:
         return self.parameter(segment, "length", "l", self.spec.segment(segment).length)
 
-    def vector(self, place: Position, segment: str, owner: str, quantity: str, frame: me.ReferenceFrame):
-        """A segment-fixed vector (m); its numbers become parameters (zeros stay structural)."""
+    def components(self, place: Position, segment: str, owner: str, quantity: str) -> tuple[sympy.Expr, ...]:
+        """A segment-fixed vector's components (m) in its segment's frame; its numbers become
+        parameters (zeros stay structural)."""
+        zero = sympy.S.Zero
         if place.kind == "distal":
-            return self.length(segment) * frame.x
+            return self.length(segment), zero, zero
         if place.kind == "axial":
-            return self.parameter(owner, quantity, "d", place.x) * frame.x
-        result = self.parameter(owner, f"{quantity}_x", "x", place.x) * frame.x
-        result += self.parameter(owner, f"{quantity}_y", "y", place.y) * frame.y
-        if place.kind == "xyz":
-            result += self.parameter(owner, f"{quantity}_z", "z", place.z) * frame.z
-        return result
+            return self.parameter(owner, quantity, "d", place.x), zero, zero
+        x = self.parameter(owner, f"{quantity}_x", "x", place.x)
+        y = self.parameter(owner, f"{quantity}_y", "y", place.y)
+        return x, y, self.parameter(owner, f"{quantity}_z", "z", place.z) if place.kind == "xyz" else zero
 
-    def inertia(self, segment, frame, mass):
+    def vector(self, place: Position, segment: str, owner: str, quantity: str, frame: me.ReferenceFrame):
+        """The same vector (:meth:`components`) in SymPy's mechanics, along ``frame``'s axes."""
+        return _along(self.components(place, segment, owner, quantity), frame)
+
+    def inertia_matrix(self, segment, mass: sympy.Expr) -> tuple[tuple[sympy.Expr, ...], ...]:
+        """A segment's central inertia (kg m²), 3 × 3 in its frame's axes; its numbers parameters."""
         name = segment.name
+        zero = sympy.S.Zero
         if isinstance(segment.inertia, tuple):
             keys = ("xx", "yy", "zz", "xy", "yz", "xz")[:len(segment.inertia)]
             values = [self.parameter(name, f"inertia_{k}", f"I_{{{k}}}", v) for k, v in zip(keys, segment.inertia)]
-            return me.inertia(frame, *values)
+            xx, yy, zz, xy, yz, xz = values + [zero] * (6 - len(values))
+            return (xx, xy, xz), (xy, yy, yz), (xz, yz, zz)
         if segment.inertia is not None:
             raise ModelError(f"{self.spec.file}: segments ({name}).inertia: a spatial model needs [Ixx, Iyy, Izz] "
                              "(or the six components), not only Izz")
         # A box of length L and square section w x w, the long axis along x.
         length, width = self.length(name), self.parameter(name, "width", "w", segment.width)
         transverse = mass * (length**2 + width**2) / 12
-        return me.inertia(frame, mass * width**2 / 6, transverse, transverse)
+        return (mass * width**2 / 6, zero, zero), (zero, transverse, zero), (zero, zero, transverse)
+
+    def inertia(self, segment, frame, mass):
+        """The same inertia (:meth:`inertia_matrix`) as a SymPy mechanics dyadic in ``frame``."""
+        (xx, xy, xz), (_, yy, yz), (_, _, zz) = self.inertia_matrix(segment, mass)
+        return me.inertia(frame, xx, yy, zz, xy, yz, xz)
+
+    def bodies(self) -> tuple[tuple[str, RigidBody], ...]:
+        """The moving segments and point masses by name, in their frames' coordinates."""
+        spec = self.spec
+        result = []
+        for joint in spec.joints:
+            segment = spec.segment(joint.child)
+            name = segment.name
+            mass = self.parameter(name, "mass", "m", segment.mass)
+            com = ((self.length(name) / 2, sympy.S.Zero, sympy.S.Zero) if segment.com is None
+                   else self.components(segment.com, name, name, "com"))
+            result.append((name, RigidBody(name, mass, com, self.inertia_matrix(segment, mass))))
+        for particle in spec.point_masses:
+            if spec.segment(particle.segment).fixed:
+                continue
+            mass = self.parameter(particle.name, "mass", "m", particle.mass)
+            position = self.components(particle.position, particle.segment, particle.name, "position")
+            result.append((particle.name, RigidBody(particle.segment, mass, position, ((sympy.S.Zero,) * 3,) * 3)))
+        return tuple(result)
+
+    def mechanics(self, bodies, named: Mapping[str, tuple[str, tuple]], forces, gravity: sympy.Expr):
+        """SymPy mechanics' bodies (``bodies`` of :meth:`bodies`), loads, named points (``named``:
+        name → (segment, components)) and potential energy, for the readable forms."""
+        world = self.world
+        particles = {p.name for p in self.spec.point_masses}
+        mechanics_bodies, loads, potential = [], [], sympy.S.Zero
+        for name, body in bodies:
+            frame, origin = self.frames[body.frame], self.origins[body.frame]
+            centre = origin.locatenew(f"C_{name}", _along(body.com, frame))
+            centre.v2pt_theory(origin, world, frame)
+            if name in particles:
+                mechanics_bodies.append(me.Particle(name, centre, body.mass))
+            else:
+                (xx, xy, xz), (_, yy, yz), (_, _, zz) = body.inertia
+                mechanics_bodies.append(me.RigidBody(name, centre, frame, body.mass,
+                                                     (me.inertia(frame, xx, yy, zz, xy, yz, xz), centre)))
+            loads.append((centre, -body.mass * gravity * world.y))
+            potential += body.mass * gravity * centre.pos_from(self.origin).dot(world.y)
+        points = {}
+        for name, (segment, components) in named.items():
+            frame, origin = self.frames[segment], self.origins[segment]
+            point = origin.locatenew(f"N_{name}", _along(components, frame))
+            point.v2pt_theory(origin, world, frame)
+            points[name] = point
+        for point, components in forces:
+            loads.append((points[point], components[0] * world.x + components[1] * world.y + components[2] * world.z))
+        return tuple(mechanics_bodies), tuple(loads), points, potential
 
     def model(self) -> SymbolicModel:
         spec, world = self.spec, self.world
         gravity = self.table.symbol("gravity", "g", "", spec.gravity)
-        bodies, loads = [], []
-        potential = sympy.S.Zero
-        for joint in spec.joints:
-            segment = spec.segment(joint.child)
-            frame, origin = self.frames[segment.name], self.origins[segment.name]
-            mass = self.parameter(segment.name, "mass", "m", segment.mass)
-            offset = (self.length(segment.name) / 2 * frame.x if segment.com is None
-                      else self.vector(segment.com, segment.name, segment.name, "com", frame))
-            centre = origin.locatenew(f"C_{segment.name}", offset)
-            centre.v2pt_theory(origin, world, frame)
-            body = me.RigidBody(segment.name, centre, frame, mass, (self.inertia(segment, frame, mass), centre))
-            bodies.append(body)
-            loads.append((centre, -mass * gravity * world.y))
-            potential += mass * gravity * centre.pos_from(self.origin).dot(world.y)
-        for particle in spec.point_masses:
-            if spec.segment(particle.segment).fixed:
-                continue
-            frame, origin = self.frames[particle.segment], self.origins[particle.segment]
-            mass = self.parameter(particle.name, "mass", "m", particle.mass)
-            point = origin.locatenew(f"P_{particle.name}", self.vector(particle.position, particle.segment,
-                                                                       particle.name, "position", frame))
-            point.v2pt_theory(origin, world, frame)
-            bodies.append(me.Particle(particle.name, point, mass))
-            loads.append((point, -mass * gravity * world.y))
-            potential += mass * gravity * point.pos_from(self.origin).dot(world.y)
-        named = {}
-        for p in spec.points:
-            frame, origin = self.frames[p.segment], self.origins[p.segment]
-            point = origin.locatenew(f"N_{p.name}", self.vector(p.position, p.segment, p.name, "position", frame))
-            point.v2pt_theory(origin, world, frame)
-            named[p.name] = point
+        bodies = self.bodies()
+        named = {p.name: (p.segment, self.components(p.position, p.segment, p.name, "position")) for p in spec.points}
         force_inputs = []
         for force in spec.forces:
-            components = [ModelSymbol(f"{force.name}.{c}", subscripted("F", force.name, c))
-                          for c in SPATIAL_FORCE_COMPONENTS]
-            force_inputs += components
-            loads.append((named[force.point], components[0] * world.x + components[1] * world.y
-                          + components[2] * world.z))
+            force_inputs += [ModelSymbol(f"{force.name}.{c}", subscripted("F", force.name, c))
+                             for c in SPATIAL_FORCE_COMPONENTS]
+        loaded = tuple((force.point, tuple(force_inputs[3 * k:3 * k + 3])) for k, force in enumerate(spec.forces))
         torques = joint_torque_inputs(spec)
         muscles, muscle_forces, generalized, by_muscle, limits = muscles_and_generalized_forces(self, spec, torques)
-        # The point forces enter as Jᵀ F of their points (positions below).
-        points = {}
-        for name, point in named.items():
-            position = sympy.Matrix(point.pos_from(self.origin).to_matrix(world)).applyfunc(self.model_expression)
-            velocity = sympy.Matrix(point.vel(world).to_matrix(world)).applyfunc(self.model_expression)
-            points[name] = PointKinematics(name, sympy.ImmutableMatrix(position), sympy.ImmutableMatrix(velocity),
-                                           sympy.ImmutableMatrix(position.jacobian(self.q)))
-        kinetic = self.model_expression(sum((b.kinetic_energy(world) for b in bodies), sympy.S.Zero))
-        input_forces = sympy.Matrix(len(torques), 1, torques)
-        for force, start in zip(spec.forces, range(0, len(force_inputs), 3)):
-            input_forces += points[force.point].jacobian.T * sympy.Matrix(force_inputs[start:start + 3])
+
+        @functools.cache
+        def mechanics():
+            return self.mechanics(bodies, named, loaded, gravity)
+
+        def readable_points() -> Mapping[str, PointKinematics]:
+            """Each named point's position, velocity and Jacobian from SymPy's vectors."""
+            points = {}
+            for name, point in mechanics()[2].items():
+                position = sympy.Matrix(point.pos_from(self.origin).to_matrix(world)).applyfunc(self.model_expression)
+                velocity = sympy.Matrix(point.vel(world).to_matrix(world)).applyfunc(self.model_expression)
+                points[name] = PointKinematics(name, sympy.ImmutableMatrix(position),
+                                               sympy.ImmutableMatrix(velocity),
+                                               sympy.ImmutableMatrix(position.jacobian(self.q)))
+            return MappingProxyType(points)
+
+        def kinetic() -> sympy.Expr:
+            return self.model_expression(sum((b.kinetic_energy(world) for b in mechanics()[0]), sympy.S.Zero))
+
+        def potential() -> sympy.Expr:
+            return self.model_expression(mechanics()[3])
 
         @functools.cache
         def kane() -> tuple[sympy.ImmutableMatrix, sympy.ImmutableMatrix]:
             """M and f by SymPy's KanesMethod, f without the generalized forces of forces.py."""
             method = me.KanesMethod(world, q_ind=self._q, u_ind=self._u,
                                     kd_eqs=[q.diff() - u for q, u in zip(self._q, self._u)])
-            method.kanes_equations(bodies, loads)
+            method.kanes_equations(list(mechanics()[0]), list(mechanics()[1]))
             return (sympy.ImmutableMatrix(method.mass_matrix.applyfunc(self.model_expression)),
                     sympy.ImmutableMatrix(method.forcing.applyfunc(self.model_expression)))
 
+        input_forces = sympy.Matrix(len(torques), 1, torques)
+        point_program = None
         if self.rotation_tree:
-            # Code generation uses the recursive programs; KanesMethod (slow for big trees) gives the
-            # readable M and f, derived when first read.
+            # Code generation uses the recursive programs; KanesMethod (slow for big trees) and SymPy's
+            # vectors give the readable M, f, points and energies, derived when first read.
+            joints, _, _, base, rotation = spatial_tree(self, tuple(force_inputs))
+            origin = (exact(spec.base.origin[0]), exact(spec.base.origin[1]), sympy.S.Zero)
+            point_program = spatial_point_program(joints, tuple(b for _, b in bodies), named, base, rotation,
+                                                  origin, gravity, self.q, self.u)
+            for point, components in loaded:
+                input_forces += point_program.points[point].jacobian.T * sympy.Matrix(components)
             evaluation, gravity_program, velocity_program = spatial_recursive_programs(
                 self, gravity, tuple(generalized), tuple(force_inputs))
             mass_matrix = Deferred(lambda: kane()[0])
             forcing = Deferred(lambda: sympy.ImmutableMatrix(kane()[1] + sympy.Matrix(generalized)))
+            # Of the programs of G and C (the recursive programs at zero speeds, without gravity) only
+            # what their forcing uses (not their mass matrices).
             by_source = {"gravity": gravity_program.forcing, "velocity_products": velocity_program.forcing,
-                         "assignments": gravity_program.assignments + velocity_program.assignments}
+                         "assignments": needed_assignments(gravity_program.assignments, gravity_program.forcing)
+                         + needed_assignments(velocity_program.assignments, velocity_program.forcing)
+                         + needed_assignments(point_program.assignments, input_forces)}
             articulated = spatial_program(self, gravity, tuple(generalized), tuple(force_inputs))
+            points, kinetic_energy, potential_energy = Deferred(readable_points), Deferred(kinetic), Deferred(potential)
         else:
             # Transform joints (sliders, custom joints, frame offsets, locked or coupled coordinates):
             # M and f from KanesMethod, emitted as they are. Kane's forcing is linear in the loads: G
             # is it at zero speeds without point forces, C without gravity and point forces.
             evaluation, articulated = None, None
+            points, kinetic_energy, potential_energy = readable_points(), kinetic(), potential()
+            for point, components in loaded:
+                input_forces += points[point].jacobian.T * sympy.Matrix(components)
             mass_matrix, kane_forcing = kane()
             forcing = sympy.ImmutableMatrix(kane_forcing + sympy.Matrix(generalized))
             unloaded = {component: sympy.S.Zero for component in force_inputs}
@@ -291,15 +346,16 @@ class SpatialDerivation:
             spec=spec, coordinates=self.q, speeds=self.u,
             inputs=torques + tuple(force_inputs) + tuple(s for m in muscles.values() for s in m.inputs),
             parameters=self.table.parameters(), mass_matrix=mass_matrix, forcing=forcing,
-            points=MappingProxyType(points), bodies=(),
+            points=points, bodies=(),
             evaluation=evaluation,
-            kinetic_energy=kinetic, potential_energy=self.model_expression(potential),
+            kinetic_energy=kinetic_energy, potential_energy=potential_energy,
             muscles=MappingProxyType(muscles), muscle_forces=MappingProxyType(muscle_forces),
             muscle_states=tuple(s for m in muscles.values() for s in m.states),
             muscle_state_rates=sympy.ImmutableMatrix([r for m in muscles.values() for r in m.rates]),
             muscle_state_initial=tuple(v for m in muscles.values() for v in m.initial),
             forces_by_source=forces_by_source,
             articulated=articulated,
+            point_program=point_program,
         )
 
 
@@ -310,9 +366,13 @@ def _plain_rotations(joint: Joint, free: Mapping[str, int]) -> bool:
             and joint.child_location is None and joint.child_orientation == (0.0, 0.0, 0.0))
 
 
-def _along(axis: tuple[float, float, float], frame: me.ReferenceFrame) -> me.Vector:
-    """The unit vector of components ``axis`` in ``frame`` (whole numbers stay exact)."""
-    return exact(axis[0]) * frame.x + exact(axis[1]) * frame.y + exact(axis[2]) * frame.z
+def _along(components, frame: me.ReferenceFrame) -> me.Vector:
+    """The vector of ``components`` along ``frame``'s axes (whole numbers stay exact)."""
+    return sum((_exact(c) * axis for c, axis in zip(components, (frame.x, frame.y, frame.z))), sympy.S.Zero * frame.x)
+
+
+def _exact(component) -> sympy.Expr:
+    return exact(component) if isinstance(component, (int, float)) else component
 
 
 def _oriented(frame: me.ReferenceFrame, name: str, angles: tuple[float, float, float]) -> me.ReferenceFrame:
