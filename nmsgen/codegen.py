@@ -38,6 +38,17 @@ class _CasadiPrinter(PythonCodePrinter):
         super().__init__({"fully_qualified_modules": True, "standard": "python3", "order": "none"})
         self._names = names
 
+    def doprint(self, expr, assign_to=None) -> str:
+        """The code of ``expr``, as SymPy's ``CodePrinter.doprint`` prints it; an expression with
+        nothing that method rewrites (``re`` of an unevaluated expression, constants to declare,
+        unsupported functions) is printed without its rewriting pass over the whole tree."""
+        if assign_to is None and isinstance(expr, sympy.Basic) and not expr.has(sympy.re, sympy.UnevaluatedExpr):
+            self._not_supported, self._number_symbols = set(), set()
+            text = self._print(expr)
+            if not self._not_supported and not self._number_symbols:
+                return "\n".join(self._format_code(text.splitlines()))
+        return super().doprint(expr, assign_to)
+
     def _print_Symbol(self, expr: sympy.Symbol) -> str:  # noqa: N802 (SymPy's naming)
         return self._names.get(expr, expr.name)
 
