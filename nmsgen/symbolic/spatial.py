@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import functools
 from types import MappingProxyType
-from typing import Mapping
+from typing import Callable, Mapping
 
 import sympy
 from sympy.physics import mechanics as me
@@ -58,6 +58,8 @@ class SpatialDerivation:
         base_origin.set_vel(self.world, 0)
         self.frames = {base.name: base_frame}
         self.origins = {base.name: base_origin}
+        #: The points' velocities, set (in this order) only when the readable forms need them.
+        self._velocity_steps: list[Callable[[], object]] = []
         self.values = coordinate_values(spec, self._q)
         #: Every joint a sequence of rotations about its own axes, nothing locked or coupled: the
         #: tree the recursive programs of :mod:`nmsgen.symbolic.articulated` take.
@@ -70,7 +72,8 @@ class SpatialDerivation:
             parent = self.frames[joint.parent]
             location = self.vector(joint.location, joint.parent, joint.name, "location", parent)
             point = self.origins[joint.parent].locatenew(f"J_{joint.name}", location)
-            point.v2pt_theory(self.origins[joint.parent], self.world, parent)
+            self._velocity_steps.append(functools.partial(point.v2pt_theory, self.origins[joint.parent], self.world,
+                                                          parent))
             frame = parent
             for k, coordinate in enumerate(joint.coordinates):
                 axis = getattr(frame, coordinate.axis)
@@ -93,7 +96,7 @@ class SpatialDerivation:
         frame = _oriented(parent, f"P_{name}", joint.orientation)
         location = self.vector(joint.location, joint.parent, name, "location", parent)
         point = self.origins[joint.parent].locatenew(f"J_{name}", location)
-        point.v2pt_theory(self.origins[joint.parent], world, parent)
+        self._velocity_steps.append(functools.partial(point.v2pt_theory, self.origins[joint.parent], world, parent))
         # Rates are written as Σ ∂a/∂q_j u_j, so that they stay linear in the speeds (a spline's
         # derivative is a Piecewise of q only) as KanesMethod needs.
         translation, rate = sympy.S.Zero * frame.x, sympy.S.Zero * frame.x
@@ -103,7 +106,9 @@ class SpatialDerivation:
                 translation += amount * _along(transform.axis, frame)
                 rate += self._rate(amount) * _along(transform.axis, frame)
         moved = point.locatenew(f"T_{name}", translation)
-        moved.set_vel(world, point.vel(world) + rate + frame.ang_vel_in(world).cross(translation))
+        joint_frame = frame
+        self._velocity_steps.append(lambda: moved.set_vel(
+            world, point.vel(world) + rate + joint_frame.ang_vel_in(world).cross(translation)))
         for k, transform in enumerate(t for t in transforms_of(joint) if t.kind == "rotation"):
             amount, axis = self._amount(transform), _along(transform.axis, frame)
             rotated = frame.orientnew(f"F_{name}_{k}", "Axis", [amount, axis])
@@ -117,9 +122,14 @@ class SpatialDerivation:
         if joint.child_location is not None:
             offset = self.vector(joint.child_location, joint.child, name, "child_location", body)
             origin = moved.locatenew(f"O_{joint.child}", -offset)
-            origin.v2pt_theory(moved, world, body)
+            self._velocity_steps.append(functools.partial(origin.v2pt_theory, moved, world, body))
         self.frames[joint.child] = body
         self.origins[joint.child] = origin
+
+    def set_velocities(self) -> None:
+        """Set the velocities of the joints' points in SymPy's mechanics (once, from the base out)."""
+        while self._velocity_steps:
+            self._velocity_steps.pop(0)()
 
     def _amount(self, transform: Transform) -> sympy.Expr:
         """The angle (rad) or distance (m) of one transform axis, in SymPy's dynamicsymbols."""
@@ -235,6 +245,7 @@ class SpatialDerivation:
         """SymPy mechanics' bodies (``bodies`` of :meth:`bodies`), loads, named points (``named``:
         name → (segment, components)) and potential energy, for the readable forms."""
         world = self.world
+        self.set_velocities()
         particles = {p.name for p in self.spec.point_masses}
         mechanics_bodies, loads, potential = [], [], sympy.S.Zero
         for name, body in bodies:
