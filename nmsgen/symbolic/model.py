@@ -228,9 +228,92 @@ def _number(expression: sympy.Expr, values: dict) -> float:
 def _finite_in_double(expression: sympy.Expr, values: dict) -> bool:
     """Whether ``expression`` and every exponential or non-integer power in it is finite in
     double precision at ``values`` (SymPy's own numbers do not overflow, the generated code's do)."""
+    return _in_double(expression, values)[1]
+
+
+#: Functions of one or two real arguments evaluated in double precision by :func:`_in_double`
+#: (the ones code generation prints; any other is evaluated by SymPy).
+_DOUBLE_FUNCTIONS: dict[type, Callable] = {
+    sympy.exp: math.exp, sympy.log: math.log, sympy.sin: math.sin, sympy.cos: math.cos, sympy.tan: math.tan,
+    sympy.tanh: math.tanh, sympy.atan2: math.atan2, sympy.Abs: abs, sympy.Max: max, sympy.Min: min,
+    sympy.conjugate: lambda x: x,
+}
+_RELATIONS: dict[type, Callable] = {
+    sympy.StrictLessThan: lambda a, b: a < b, sympy.LessThan: lambda a, b: a <= b,
+    sympy.StrictGreaterThan: lambda a, b: a > b, sympy.GreaterThan: lambda a, b: a >= b,
+    sympy.Equality: lambda a, b: a == b, sympy.Unequality: lambda a, b: a != b,
+    sympy.And: lambda *a: all(a), sympy.Or: lambda *a: any(a), sympy.Not: lambda a: not a,
+}
+
+
+def _node_in_double(node: sympy.Basic, arguments: list, values: dict):
+    """One node's value from its arguments' (floats, complex numbers, booleans or pairs)."""
+    if not node.args:
+        if node in values:
+            return float(values[node])
+        if node is sympy.true or node is sympy.false:
+            return bool(node)
+        return float(node) if node.is_number else math.nan  # an unknown symbol: no value
+    function = node.func
+    if function is sympy.Add:
+        return sum(arguments[1:], arguments[0])
+    if function is sympy.Mul:
+        product = arguments[0]
+        for factor in arguments[1:]:
+            product *= factor
+        return product
+    if function is sympy.Pow:
+        return arguments[0] ** arguments[1]  # complex for a negative base and a fractional exponent
+    if function in _DOUBLE_FUNCTIONS:
+        return _DOUBLE_FUNCTIONS[function](*arguments)
+    if function in _RELATIONS:
+        return _RELATIONS[function](*arguments)
+    if function is sympy.functions.elementary.piecewise.ExprCondPair:
+        return tuple(arguments)
+    if function is sympy.Piecewise:
+        return next((value for value, condition in arguments if condition), math.nan)
+    value = function(*(sympy.Float(a) if isinstance(a, float) else a for a in arguments)).evalf()
+    return complex(value) if value.is_number and not value.is_real else float(value)
+
+
+def _in_double(expression: sympy.Expr, values: dict) -> tuple[float, bool]:
+    """``expression``'s value at ``values`` in double precision (NaN if it is complex or has no
+    value) and whether it and every exponential or non-integer power in it are finite.
+
+    Each distinct subexpression is evaluated once (SymPy's expressions share subtrees, which
+    substituting into the whole tree would visit again at every use), in floating point as the
+    generated code evaluates it: an overflow gives an infinity, a fractional power of a negative
+    number a complex number."""
     expression = sympy.sympify(expression)
-    parts = [a for a in expression.atoms(sympy.exp, sympy.Pow) if not (a.is_Pow and a.exp.is_Integer)]
-    return all(math.isfinite(_number(part, values)) for part in [expression] + parts)
+    computed: dict[sympy.Basic, object] = {}
+    finite = True
+    stack = [expression]
+    while stack:
+        node = stack[-1]
+        if node in computed:
+            stack.pop()
+            continue
+        pending = [a for a in node.args if a not in computed]
+        if pending:
+            stack.extend(pending)
+            continue
+        stack.pop()
+        try:
+            value = _node_in_double(node, [computed[a] for a in node.args], values)
+        except OverflowError:
+            value = math.inf
+        except (ValueError, TypeError, ZeroDivisionError):  # a logarithm of zero, a complex argument, 1/0
+            value = math.nan
+        computed[node] = value
+        if (node.func is sympy.exp or (node.is_Pow and not node.exp.is_Integer)) and not _finite(value):
+            finite = False
+    value = computed[expression]
+    value = float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else math.nan
+    return value, finite and math.isfinite(value)
+
+
+def _finite(value) -> bool:
+    return isinstance(value, float) and math.isfinite(value)
 
 
 def check_initial_state(model: SymbolicModel) -> None:
@@ -240,11 +323,12 @@ def check_initial_state(model: SymbolicModel) -> None:
     spec = model.spec
     values = _initial_values(model)
     for index, (symbol, expression) in enumerate(model.muscle_forces.items()):
-        if not _finite_in_double(expression, values):
+        force, finite = _in_double(expression, values)
+        if not finite:
             raise SpecError(spec.file, f"muscles[{index}] ({spec.muscles[index].name})",
                             "the muscle force is not finite at the initial state (it overflows in double precision); "
                             "check its lengths and overrides")
-        values[symbol] = sympy.Float(_number(expression, values))
+        values[symbol] = sympy.Float(force)
     n = len(model.coordinates)
     # The recursive program where there is one: the same M and f, without deriving Kane's forms.
     program = model.evaluation
