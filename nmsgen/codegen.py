@@ -218,7 +218,8 @@ def generate_module(model: SymbolicModel, forward_dynamics: str = "auto") -> str
     muscle_definitions = list(model.muscle_forces.items())
     sources = model.forces_by_source
     articulated = model.articulated.assignments if aba else ()
-    # The named points by their recursive program where the derivation has one (planar trees).
+    # The named points by their recursive program where the derivation has one (planar trees, spatial
+    # trees of rotations).
     point_program = model.point_program
     points_out = point_program.points if point_program is not None else model.points
     point_assignments = point_program.assignments if point_program is not None else ()

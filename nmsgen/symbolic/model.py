@@ -106,7 +106,7 @@ class GeneralizedForces:
     symbol (see ``SymbolicModel.muscle_forces``); ``joint_limits`` the passive limit torques;
     ``inputs`` the joint torques plus each point force through its point's Jacobian, ``Jᵀ F``.
     ``assignments`` are the intermediate symbols the expressions use, in evaluation order (the
-    recursive programs of a planar model; empty for spatial models).
+    recursive programs; empty for a derivation without them).
     """
 
     gravity: sympy.ImmutableMatrix

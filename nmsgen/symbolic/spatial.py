@@ -10,7 +10,9 @@ muscles' r F) are added to Kane's forcing directly; gravity and point forces (in
 :class:`~nmsgen.symbolic.model.SymbolicModel` as for planar models, with the readable M and f
 from ``KanesMethod`` (derived when first read) and the evaluation programs code generation emits
 from :mod:`nmsgen.symbolic.articulated`: M and f by the spatial CRBA and RNEA, u̇ by the
-articulated-body algorithm. Trees with transform joints (sliders, custom joints, frame offsets,
+articulated-body algorithm; the named points and the energies by the recursive program of
+:mod:`nmsgen.symbolic.point_program` (their readable forms from ``sympy.physics.vector``, also
+derived when first read). Trees with transform joints (sliders, custom joints, frame offsets,
 locked or coupled coordinates) have no recursive program yet: their M and f are KanesMethod's,
 emitted as they are.
 """
