@@ -271,7 +271,7 @@ def _node_in_double(node: sympy.Basic, arguments: list, values: dict):
     if function is sympy.functions.elementary.piecewise.ExprCondPair:
         return tuple(arguments)
     if function is sympy.Piecewise:
-        return next((value for value, condition in arguments if condition), math.nan)
+        return next((value for value, condition in arguments if condition is True), math.nan)
     value = function(*(sympy.Float(a) if isinstance(a, float) else a for a in arguments)).evalf()
     return complex(value) if value.is_number and not value.is_real else float(value)
 
