@@ -272,7 +272,10 @@ def _node_in_double(node: sympy.Basic, arguments: list, values: dict):
         return tuple(arguments)
     if function is sympy.Piecewise:
         return next((value for value, condition in arguments if condition is True), math.nan)
-    value = function(*(sympy.Float(a) if isinstance(a, float) else a for a in arguments)).evalf()
+    value = function(*(sympy.Float(a) if isinstance(a, float) else a for a in arguments))
+    if value is sympy.true or value is sympy.false:  # another logical function
+        return bool(value)
+    value = value.evalf()
     return complex(value) if value.is_number and not value.is_real else float(value)
 
 

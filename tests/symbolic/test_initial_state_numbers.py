@@ -51,3 +51,9 @@ def test_piecewise_takes_the_branch_whose_condition_holds():
     # sqrt(x) of the untaken branch is complex at x = −3: every fractional power must be finite.
     assert not _in_double(expression, {x: sympy.Float(-3.0)})[1]
     assert _in_double(expression, {x: sympy.Float(2.25)})[1]
+
+
+def test_other_logical_functions_choose_branches_too():
+    expression = sympy.Piecewise((x, sympy.Xor(x > 0, x > 1)), (-x, True))  # Xor: evaluated by SymPy
+    assert _in_double(expression, {x: sympy.Float(0.5)}) == (0.5, True)
+    assert _in_double(expression, {x: sympy.Float(2.0)}) == (-2.0, True)
