@@ -38,6 +38,17 @@ class _CasadiPrinter(PythonCodePrinter):
         super().__init__({"fully_qualified_modules": True, "standard": "python3", "order": "none"})
         self._names = names
 
+    def doprint(self, expr, assign_to=None) -> str:
+        """The code of ``expr``, as SymPy's ``CodePrinter.doprint`` prints it; an expression with
+        nothing that method rewrites (``re`` of an unevaluated expression, constants to declare,
+        unsupported functions) is printed without its rewriting pass over the whole tree."""
+        if assign_to is None and isinstance(expr, sympy.Basic) and not expr.has(sympy.re, sympy.UnevaluatedExpr):
+            self._not_supported, self._number_symbols = set(), set()
+            text = self._print(expr)
+            if not self._not_supported and not self._number_symbols:
+                return "\n".join(self._format_code(text.splitlines()))
+        return super().doprint(expr, assign_to)
+
     def _print_Symbol(self, expr: sympy.Symbol) -> str:  # noqa: N802 (SymPy's naming)
         return self._names.get(expr, expr.name)
 
@@ -211,12 +222,14 @@ def generate_module(model: SymbolicModel, forward_dynamics: str = "auto") -> str
     muscle_definitions = list(model.muscle_forces.items())
     sources = model.forces_by_source
     articulated = model.articulated.assignments if aba else ()
-    # The named points by their recursive program where the derivation has one (planar trees).
+    # The named points by their recursive program where the derivation has one (planar trees, spatial
+    # trees of rotations).
     point_program = model.point_program
     points_out = point_program.points if point_program is not None else model.points
     point_assignments = point_program.assignments if point_program is not None else ()
-    definitions_in = (path_definitions + muscle_definitions + list(assignments) + list(sources.assignments) + list(articulated)
-                      + list(point_assignments))
+    # Each intermediate once (the forces by source may use some of the point program's).
+    definitions_in = list(dict(path_definitions + muscle_definitions + list(assignments) + list(sources.assignments)
+                               + list(articulated) + list(point_assignments)).items())
     outputs: list[sympy.Expr] = [expression for _, expression in definitions_in]
     outputs += [mass_matrix_out[i, j] for i, j in upper]
     outputs += list(forcing_out)

@@ -120,9 +120,9 @@ class DoubleEvaluation:
             if not node.exp.is_Integer and not math.isfinite(value):
                 self.overflowed.add(node)
             return value
-        if isinstance(node, sympy.Piecewise):
+        if isinstance(node, sympy.Piecewise):  # the first branch whose condition holds (1.0; not NaN)
             for k in range(0, len(arguments), 2):
-                if arguments[k + 1] != 0.0:
+                if arguments[k + 1] == 1.0:
                     return arguments[k]
             return math.nan
         kind = type(node)
@@ -139,8 +139,11 @@ class DoubleEvaluation:
             if kind is sympy.exp and not math.isfinite(value):
                 self.overflowed.add(node)
             return value
-        try:  # anything else: SymPy, with its arguments' values
-            value = complex(node.func(*(sympy.Float(a) for a in arguments)).evalf())
+        try:  # anything else: SymPy, with its arguments' values (a logical function gives true or false)
+            result = node.func(*(sympy.Float(a) for a in arguments))
+            if result is sympy.true or result is sympy.false:
+                return 1.0 if result is sympy.true else 0.0
+            value = complex(result.evalf())
         except (TypeError, ValueError, OverflowError):
             return math.nan
         return value.real if value.imag == 0 else math.nan

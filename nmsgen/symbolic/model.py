@@ -59,6 +59,19 @@ class _DeferredField:
         instance.__dict__[self.slot] = value
 
 
+def needed_assignments(assignments: tuple[tuple[sympy.Symbol, sympy.Expr], ...],
+                       expressions) -> tuple[tuple[sympy.Symbol, sympy.Expr], ...]:
+    """The ``assignments`` (``(symbol, expression)`` in evaluation order) that ``expressions``
+    use, directly or through other assignments, in evaluation order."""
+    needed = set().union(*(sympy.sympify(e).free_symbols for e in expressions))
+    kept = []
+    for symbol, expression in reversed(assignments):
+        if symbol in needed:
+            kept.append((symbol, expression))
+            needed |= expression.free_symbols
+    return tuple(reversed(kept))
+
+
 @dataclass(frozen=True)
 class PointKinematics:
     """A named point's world position (m), velocity (m/s) and Jacobian ∂position/∂q (m/rad)."""
@@ -81,6 +94,7 @@ class PointProgram:
     potential_energy: sympy.Expr  # J, zero at y = 0
 
 
+
 @dataclass(frozen=True)
 class GeneralizedForces:
     """The forcing f split by source, each derived as its own expression (N m for a rotation, one
@@ -93,7 +107,7 @@ class GeneralizedForces:
     symbol (see ``SymbolicModel.muscle_forces``); ``joint_limits`` the passive limit torques;
     ``inputs`` the joint torques plus each point force through its point's Jacobian, ``Jᵀ F``.
     ``assignments`` are the intermediate symbols the expressions use, in evaluation order (the
-    recursive programs of a planar model; empty for spatial models).
+    recursive programs; empty for a derivation without them).
     """
 
     gravity: sympy.ImmutableMatrix
