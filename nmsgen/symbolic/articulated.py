@@ -962,6 +962,8 @@ def planar_transform_programs(derivation, gravity: sympy.Expr, generalized_force
     bodies = []
     for joint in spec.joints:
         segment = spec.segment(joint.child)
+        if segment.massless:
+            continue  # no body: its joint carries the massive segments below it
         name = segment.name
         mass = derivation.parameter(name, "mass", "m", segment.mass)
         com = ((derivation.length(name) / 2, ZERO, ZERO) if segment.com is None
