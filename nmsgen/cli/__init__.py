@@ -8,6 +8,7 @@ import threading
 from typing import Sequence
 
 from ..errors import NmsgenError
+from ..version import __version__
 from . import analyses, compare, model, optimize, osim, simulate, studies, sweep
 from .options import Parser, one_line, parse_knockout
 
@@ -22,6 +23,7 @@ def parser(command: str | None = None) -> argparse.ArgumentParser:
     """The parser of ``nmsgen``: every command listed, with the options of ``command`` only (of
     every command when ``None``), so that parsing one command imports what that command needs."""
     main = Parser(prog="nmsgen", description=__doc__)
+    main.add_argument("--version", action="version", version=f"nmsgen {__version__}")
     commands = main.add_subparsers(dest="command", required=True)
     for group in GROUPS:
         for entry in group.COMMANDS:

@@ -208,7 +208,8 @@ class Parser(argparse.ArgumentParser):
     """argparse with usage errors as one line, ``nmsgen: error: ...`` (exit code 2)."""
 
     def error(self, message: str):
-        self.exit(2, f"nmsgen: error: {one_line(f'{self.prog}: {message}')} (see {self.prog} --help)\n")
+        where = "" if self.prog == "nmsgen" else f"{self.prog}: "   # a command's parser names the command
+        self.exit(2, f"nmsgen: error: {one_line(where + message)} (see {self.prog} --help)\n")
 
 
 def one_line(message: str) -> str:

@@ -4,8 +4,10 @@ CasADi, matplotlib nor Dask: those wait for the command that needs them."""
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -36,3 +38,15 @@ def test_the_facade_loads_its_names_on_first_use():
               " simulate.__module__, build.__module__, nmsgen.models.__name__]))")
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
     assert json.loads(run.stdout) == [False, True, True, "nmsgen.simulate", "nmsgen.pipeline", "nmsgen.models"]
+
+
+def test_version_and_a_top_level_usage_error_name_the_program_once():
+    version = subprocess.run([sys.executable, "-m", "nmsgen", "--version"], capture_output=True, text=True)
+    pyproject = (Path(__file__).resolve().parents[2] / "pyproject.toml").read_text(encoding="utf-8")
+    declared = re.search(r'^version\s*=\s*"([^"]+)"', pyproject, re.MULTILINE)
+    assert version.returncode == 0 and version.stdout == f"nmsgen {declared.group(1)}\n"
+    missing = subprocess.run([sys.executable, "-m", "nmsgen"], capture_output=True, text=True)
+    assert missing.returncode == 2
+    assert missing.stderr == "nmsgen: error: the following arguments are required: command (see nmsgen --help)\n"
+    wrong = subprocess.run([sys.executable, "-m", "nmsgen", "simulate"], capture_output=True, text=True)
+    assert wrong.stderr.startswith("nmsgen: error: nmsgen simulate: the following arguments are required: spec")
