@@ -130,10 +130,10 @@ def _animate(args: argparse.Namespace) -> None:
     from ..exporters.animation import check_frames, gif_bytes, html_text, view_direction
     from ..exporters.csv_file import read_table
     from ..exporters.stick_figure import figure_spec, stick_figure
-    from ..exporters.table import coordinate_units, header_unit, state_unit
     from ..output_files import check_file_target, write_file
     from ..pipeline import build
     from ..spec import load_spec
+    from ..units import coordinate_units, header_unit, state_unit
 
     suffix = Path(args.output).suffix.lower()
     if suffix not in (".html", ".gif"):

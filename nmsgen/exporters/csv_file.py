@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import NmsgenError
-from .table import Column, column_matrix, split_header
+from ..units import split_header
+from .table import Column, column_matrix
 
 #: The largest CSV ``read_table`` accepts (bytes).
 MAX_CSV_BYTES = 500 * 2**20

@@ -1,5 +1,5 @@
-"""Writing a solution: ``solution.csv`` (the columns of ``nmsgen simulate``: time, states, point
-positions), ``controls.csv`` (time and each control), ``solution.json`` (objective and its terms,
+"""Writing a solution: ``solution.csv`` (the columns of ``nmsgen simulate``, headers with units:
+time, states, point positions), ``controls.csv`` (time and each control, with units), ``solution.json`` (objective and its terms,
 solver status, iterations, times, largest constraint violation, mesh, forward-simulation drift)
 and ``solution.png`` (states and controls, the forward simulation dashed). Written
 atomically through :mod:`nmsgen.output_files` (a user's file is never overwritten without force).
@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..output_files import check_file_target, staged_files
+from ..units import coordinate_units, header, input_unit, state_unit
 from .problem import GOAL_TYPES
 from .solve import Replay, Solution
 
@@ -34,19 +35,22 @@ def _csv(header: list[str], rows: np.ndarray) -> str:
 def solution_csv(solution: Solution) -> str:
     """The solution's states in ``nmsgen simulate``'s CSV format."""
     model = solution.model
-    header = ["time"] + list(model.state_names)
+    units = coordinate_units(model.state_names)
+    names = ["time[s]"] + [header(name, state_unit(name, units)) for name in model.state_names]
     columns = [solution.times[:, None], solution.states]
     extra = [solution.parameters] if model.takes_parameters else []
     for point in model.points:
         positions = np.array([np.array(model.functions[f"point_{point}"](x, *extra)[0]).ravel()
                               for x in solution.states])
-        header += [f"{point}.{axis}" for axis in "xyz"[:positions.shape[1]]]
+        names += [header(f"{point}.{axis}", "m") for axis in "xyz"[:positions.shape[1]]]
         columns.append(positions)
-    return _csv(header, np.hstack(columns))
+    return _csv(names, np.hstack(columns))
 
 
 def controls_csv(solution: Solution) -> str:
-    return _csv(["time"] + list(solution.control_names), np.hstack([solution.times[:, None], solution.controls]))
+    coordinates = solution.model.coordinates
+    names = ["time[s]"] + [header(name, input_unit(name, coordinates)) for name in solution.control_names]
+    return _csv(names, np.hstack([solution.times[:, None], solution.controls]))
 
 
 def summary(solution: Solution, replayed: Replay | None) -> dict:

@@ -61,7 +61,7 @@ class DoubleEvaluation:
         # Nodes with an exponential or non-integer power below them that is not finite.
         self.overflowed: set[sympy.Basic] = set()
 
-    def set(self, symbol: sympy.Symbol, value: float) -> None:
+    def assign(self, symbol: sympy.Symbol, value: float) -> None:
         """Give ``symbol`` the number ``value``."""
         self.memo[symbol] = float(value)
 

@@ -227,20 +227,20 @@ def check_initial_state(model: SymbolicModel) -> None:
     evaluation = DoubleEvaluation(_initial_values(model))
     for muscle in model.muscles.values():   # a muscle path's named intermediates, in evaluation order
         for intermediate in muscle.intermediates:
-            evaluation.set(intermediate.symbol, evaluation.value(intermediate.expression))
+            evaluation.assign(intermediate.symbol, evaluation.value(intermediate.expression))
     for index, (symbol, expression) in enumerate(model.muscle_forces.items()):
         if not evaluation.finite(expression):
             raise SpecError(spec.file, f"muscles[{index}] ({spec.muscles[index].name})",
                             "the muscle force is not finite at the initial state (it overflows in double precision); "
                             "check its lengths and overrides")
-        evaluation.set(symbol, evaluation.value(expression))
+        evaluation.assign(symbol, evaluation.value(expression))
     n = len(model.coordinates)
     # The recursive program where there is one: the same M and f, without deriving Kane's forms.
     program = model.evaluation
     mass_matrix, forcing_vector = (program.mass_matrix, program.forcing) if program else (model.mass_matrix,
                                                                                            model.forcing)
     for symbol, expression in program.assignments if program else ():
-        evaluation.set(symbol, evaluation.value(expression))
+        evaluation.assign(symbol, evaluation.value(expression))
     mass = np.array([[evaluation.value(mass_matrix[i, j]) for j in range(n)] for i in range(n)])
     forcing = np.array([evaluation.value(forcing_vector[i]) if evaluation.finite(forcing_vector[i])
                         else math.nan for i in range(n)])

@@ -19,7 +19,7 @@ PACKAGE_ROOT = Path(__file__).resolve().parents[2] / "nmsgen"
 #: are module names or package prefixes (the longest match wins); ``nmsgen`` itself (the public
 #: facade, ``nmsgen/__init__.py``) matches only exactly and comes last: no module imports it.
 STAGES: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("helpers", ("nmsgen.errors", "nmsgen.conventions", "nmsgen.parameters", "nmsgen.version",
+    ("helpers", ("nmsgen.errors", "nmsgen.conventions", "nmsgen.parameters", "nmsgen.units", "nmsgen.version",
                  "nmsgen.models", "nmsgen.output_files", "nmsgen.muscle.parameter_sets",
                  "nmsgen.muscle.registry",  # the registry imports nothing of nmsgen (models load by name)
                  "nmsgen.reflexes.afferents")),  # the afferents' names, for the spec and the sensors

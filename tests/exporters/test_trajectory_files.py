@@ -170,7 +170,7 @@ def test_opensim_reads_the_sto_and_the_mot(tmp_path, capsys):
     ("m.normalized_tendon_force", ""), ("m.something_new", "?"),
 ])
 def test_state_units_by_quantity(state, unit):
-    from nmsgen.exporters.table import coordinate_units, state_unit
+    from nmsgen.units import coordinate_units, state_unit
 
     names = ("elbow.angle", "cart.position", "elbow.speed", "cart.speed")
     assert coordinate_units(names) == {"cart": "m"}
@@ -180,6 +180,6 @@ def test_state_units_by_quantity(state, unit):
 @pytest.mark.parametrize("name, unit", [("elbow.torque", "N m"), ("cart.force", "N"), ("recoil.x", "N"),
                                         ("m.excitation", ""), ("m.firing_rate", "f0.5"), ("m.path_velocity", "m/s")])
 def test_input_units(name, unit):
-    from nmsgen.exporters.table import input_unit
+    from nmsgen.units import input_unit
 
     assert input_unit(name, ("elbow", "cart")) == unit

@@ -38,6 +38,17 @@ def run(tmp_path: Path, text: str, capsys, *extra: str) -> tuple[int, str, str]:
     return code, out, err
 
 
+def test_a_solution_is_a_run_animate_reads(tmp_path, capsys):
+    """solution.csv has nmsgen simulate's headers with units, so `nmsgen animate` draws it; its
+    controls.csv names the torque's unit."""
+    assert run(tmp_path, GOOD, capsys)[0] == 0
+    assert (tmp_path / "out" / "controls.csv").read_text().splitlines()[0] == "time[s],spin.torque[N*m]"
+    page = tmp_path / "run.html"
+    assert main(["animate", str(ROTOR), str(tmp_path / "out" / "solution.csv"), "-o", str(page)]) == 0, \
+        capsys.readouterr().err
+    assert "wrote" in capsys.readouterr().out and page.read_text().count("<html") == 1
+
+
 def test_a_problem_file_writes_its_solution_and_a_solution_is_a_guess(tmp_path, capsys):
     code, out, _ = run(tmp_path, GOOD, capsys)
     assert code == 0, out
@@ -46,7 +57,7 @@ def test_a_problem_file_writes_its_solution_and_a_solution_is_a_guess(tmp_path, 
     assert summary["mesh"] == {"intervals": 10, "scheme": "hermite_simpson", "dynamics": "explicit", "nodes": 21}
     assert summary["forward_simulation_drift"]["largest"] < 1e-3
     header = (tmp_path / "out" / "solution.csv").read_text().splitlines()[0]
-    assert header == "time,spin.angle,spin.speed,tip.x,tip.y"  # the columns of nmsgen simulate
+    assert header == "time[s],spin.angle[rad],spin.speed[rad/s],tip.x[m],tip.y[m]"  # the columns of nmsgen simulate
     again = GOOD.replace("[[goals]]", f'[guess]\nkind = "file"\nfile = "{tmp_path / "out"}"\n[[goals]]')
     code, _, _ = run(tmp_path, again, capsys, "--force")
     assert code == 0
