@@ -5,8 +5,8 @@
   (``M⁻¹ f`` by LDLᵀ) side by side with Pinocchio's ABA traced to SX by casadi_kin_dyn, run in its
   own venv (``$NMSGEN_PINOCCHIO_PYTHON``, `make .venv-pinocchio/.installed`) through
   tests/benchmarks/pinocchio_aba.py; the chains carry no point force (Pinocchio's would be a
-  local-frame force). Spatial chains stop at a few links: their mass-matrix form still comes from
-  SymPy's KanesMethod.
+  local-frame force). Spatial chains run to 30 links; their mass-matrix form (the CRBA's M and
+  LDLᵀ) only to 6.
 * Spec → CasADi functions of planar chains (the ``auto`` form) and of the spatial 6-link chain.
 * A 10-coordinate, 18-muscle planar model from spec to compiled C, one forward-dynamics
   evaluation in C (inside a C loop) against MuJoCo's mj_forward on the same skeleton (Python loop).
@@ -123,7 +123,7 @@ def c_loop_time(function: ca.Function, n_x: int, n_r: int, x0, directory: str, n
 
 def section_big_models(quick: bool, directory: str) -> dict:
     sizes = [5] if quick else [5, 10, 15, 20, 25, 30]
-    spatial_sizes = [3] if quick else [3, 4, 5, 6]
+    spatial_sizes = [3] if quick else [3, 4, 5, 6, 10, 15, 20, 25, 30]
     print("\n## 10. Big models: forward-dynamics instructions (folded) vs Pinocchio's ABA traced to SX")
     chains = [{"kind": "planar", "links": n} for n in sizes] + [{"kind": "spatial", "links": n} for n in spatial_sizes]
     peer = pinocchio_counts(chains)
@@ -137,7 +137,7 @@ def section_big_models(quick: bool, directory: str) -> dict:
         kind, n = chain["kind"], chain["links"]
         text = planar_chain(n) if kind == "planar" else spatial_chain(n)
         aba = instructions(text, "aba")
-        mass = instructions(text, "mass_matrix") if kind == "spatial" or n <= 20 else None
+        mass = instructions(text, "mass_matrix") if n <= (6 if kind == "spatial" else 20) else None
         theirs = peer.get((kind, n)) if peer and "error" not in peer else None
         ratio = f"{theirs / aba:8.2f}x" if theirs else ""
         print(f"{kind:>8} {n:3d} {aba:11d} {mass if mass is not None else '':>12} {theirs or '':>10} {ratio:>9}")
