@@ -56,20 +56,20 @@ def compare(model: Path, report: Path, *options: str) -> tuple[int, dict[str, st
 
 
 @pytest.mark.parametrize("name", [
-    "arm", "planar_base", "coupler",
+    "arm", "planar_base", "coupler", "wrapped",   # wrapped: its WrapCylinder imported, active at some states
     pytest.param("spatial", marks=pytest.mark.xfail(strict=True, reason=SPATIAL)),
     pytest.param("spline_knee", marks=pytest.mark.xfail(strict=True, reason=SPLINE_KNEE)),
-    pytest.param("wrapped", marks=pytest.mark.xfail(strict=False, reason="its WrapCylinder is not imported into a "
-                                                                          "spatial model: OpenSim's triceps wraps")),
 ])
 def test_the_test_models_pass_every_comparison(models, tmp_path, name):
     code, verdicts, output = compare(models[name], tmp_path / f"{name}.md", "--states", "5")
     assert set(verdicts) == set(QUANTITIES), output
     assert code == 0 and set(verdicts.values()) == {"pass"}, output
     assert "all comparisons pass" in output
+    if name == "wrapped":
+        assert "(wrap active)" in output, output   # the comparison covered states where the muscle wraps
 
 
-@pytest.mark.parametrize("name", ["spatial", "spline_knee", "wrapped"])
+@pytest.mark.parametrize("name", ["spatial", "spline_knee"])
 def test_a_known_difference_is_a_failing_simulation_and_exit_code_1(models, tmp_path, name):
     """Everything at the sampled states passes; the simulation fails and the command says so."""
     code, verdicts, output = compare(models[name], tmp_path / f"{name}.md", "--states", "5")
@@ -77,8 +77,6 @@ def test_a_known_difference_is_a_failing_simulation_and_exit_code_1(models, tmp_
     assert {q: v for q, v in verdicts.items() if v == "FAIL"} == {"Forward simulation": "FAIL"}, output
     report = (tmp_path / f"{name}.md").read_text()
     assert "**a comparison fails**" in report
-    if name == "wrapped":
-        assert "not imported: triceps: wraps over /bodyset/upper_arm/wrapobjectset/elbow_cylinder" in report
 
 
 def test_the_published_gait_model(tmp_path):
