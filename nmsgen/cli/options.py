@@ -176,7 +176,12 @@ def knockout_transform(args: argparse.Namespace):
     """The spec transform of the --knockout options (``None`` without any) and its description."""
     from ..spec import knockout
 
-    changes = dict(parse_knockout(text) for text in args.knockout)
+    changes: dict[str, object] = {}
+    for text in args.knockout:
+        key, value = parse_knockout(text)
+        if key in changes:
+            raise NmsgenError(f"--knockout {key}: given twice; give each component once")
+        changes[key] = value
     muscles = tuple(m.strip() for m in args.knockout_muscles.split(",")) if args.knockout_muscles else None
     removed = tuple(args.remove_muscle)
     if not changes and not removed:

@@ -90,6 +90,8 @@ CASES = [
     (["reproduce", "moment-arms", "--knockout-muscles", "soleus", "-o", "ka"],
      "--knockout-muscles: the study 'moment-arms' does not take knockouts"),
     (simulate("--knockout-muscles", "soleus"), "--knockout-muscles needs --knockout COMPONENT=VALUE"),
+    (simulate("--knockout", "passive=false", "--knockout", "passive=true"),
+     "--knockout passive: given twice; give each component once"),
     (["reproduce", "zajac-gordon", "--quick", "-o", "kq"],
      "--quick: the study 'zajac-gordon' does not take a reduced run (--quick) (only preflex-design does)"),
     # -o of reproduce, generate and the figure commands
