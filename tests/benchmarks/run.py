@@ -473,7 +473,7 @@ def spatial_leg_spec(muscles: int = 10) -> str:
 
 
 def section_spatial(links: int, muscles: int) -> dict:
-    print("\n## 8. Spatial models (SymPy KanesMethod): derivation and compile time")
+    print("\n## 8. Spatial models (recursive programs; readable KanesMethod forms lazy): derivation and compile time")
     results = {}
     for name, text in ((f"{links}-segment spatial chain", spatial_chain_spec(links)),
                        (f"spatial 3-segment, {muscles}-muscle leg", spatial_leg_spec(muscles))):
