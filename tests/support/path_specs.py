@@ -1,6 +1,6 @@
 """Spec texts of a one-joint lever whose De Groote muscle has a conditional point, a wrap cylinder
-or a moving point (the same models as tests/symbolic/test_conditional_and_wrapped_paths.py and
-test_moving_path_points.py), for tests of later stages."""
+or a moving point; `lever_spec(name)` is the lever up to its path, which
+tests/symbolic/test_conditional_and_wrapped_paths.py and test_moving_path_points.py build on."""
 
 #: The lever and its muscle up to the path: ``{name}`` is the model's name.
 _LEVER = """
@@ -35,6 +35,12 @@ tendon_slack_length = 0.2
 tendon = "rigid"
 activation = 0.3
 """
+
+
+def lever_spec(name: str) -> str:
+    """The lever and its muscle up to its path (the muscle table's ``path`` and ``wrap`` follow)."""
+    return _LEVER.format(name=name)
+
 
 CONDITIONAL = _LEVER.format(name="path_lever") + (
     'path = [ { segment = "bench", position = [0.0, 0.12] }, { segment = "bench", kind = "conditional", '

@@ -15,38 +15,9 @@ import pytest
 import nmsgen
 from nmsgen.muscle.pathways import CONDITIONAL_TRANSITION
 
-BASE = """
-[model]
-name = "path_lever"
-gravity = 0.0
+from path_specs import lever_spec
 
-[[segments]]
-name = "bench"
-fixed = true
-length = 0.2
-
-[[segments]]
-name = "lever"
-length = 0.3
-mass = 1.0
-width = 0.02
-
-[[joints]]
-name = "pivot"
-parent = "bench"
-child = "lever"
-location = [0.0, 0.0]
-initial_angle_deg = -60.0
-
-[[muscles]]
-name = "m"
-model = "de_groote_2016"
-max_isometric_force = 50.0
-optimal_fiber_length = 0.1
-tendon_slack_length = 0.2
-tendon = "rigid"
-activation = 0.3
-"""
+BASE = lever_spec("path_lever")
 ORIGIN = np.array([0.0, 0.12])
 VIA = np.array([0.05, 0.02])
 INSERTION = np.array([0.2, 0.03])

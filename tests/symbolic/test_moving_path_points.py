@@ -12,43 +12,14 @@ import pytest
 
 import nmsgen
 
+from path_specs import lever_spec
+
 KNOTS_X = [-2.0, -1.0, 0.0, 1.0]
 KNOTS_Y = [0.15, 0.18, 0.2, 0.19]
 SLOPE, INTERCEPT = 0.01, 0.02
 ORIGIN = np.array([0.0, 0.12])
 
-SPEC = f"""
-[model]
-name = "moving_lever"
-gravity = 0.0
-
-[[segments]]
-name = "bench"
-fixed = true
-length = 0.2
-
-[[segments]]
-name = "lever"
-length = 0.3
-mass = 1.0
-width = 0.02
-
-[[joints]]
-name = "pivot"
-parent = "bench"
-child = "lever"
-location = [0.0, 0.0]
-initial_angle_deg = -60.0
-
-[[muscles]]
-name = "m"
-model = "de_groote_2016"
-max_isometric_force = 50.0
-optimal_fiber_length = 0.1
-tendon_slack_length = 0.2
-tendon = "rigid"
-activation = 0.3
-path = [ {{ segment = "bench", position = [{ORIGIN[0]}, {ORIGIN[1]}] }},
+SPEC = lever_spec("moving_lever") + f"""path = [ {{ segment = "bench", position = [{ORIGIN[0]}, {ORIGIN[1]}] }},
   {{ segment = "lever", kind = "moving", coordinate = "pivot", \
 x = {{ type = "natural_cubic_spline", x = {KNOTS_X}, y = {KNOTS_Y} }}, \
 y = {{ type = "linear", slope = {SLOPE}, intercept = {INTERCEPT} }}, z = {{ type = "constant", value = 0.0 }} }} ]
